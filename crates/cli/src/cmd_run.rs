@@ -55,8 +55,16 @@ pub struct Args {
 }
 
 /// Every file a run writes; `manifest.json` last, so its presence marks a finished run.
-pub const OUTPUTS: [&str; 6] =
-    ["manifest.json", "samples.csv", "fits.json", "report.html", "report.md", "scenario.toml"];
+pub const OUTPUTS: [&str; 8] = [
+    "manifest.json",
+    "samples.csv",
+    "fits.json",
+    "report.html",
+    "report.md",
+    "scenario.toml",
+    "daily_maxima.csv",
+    "events.csv",
+];
 
 /// The folder of the report's figure data (one CSV per figure), beside the report.
 pub const FIGURE_DIR: &str = daf_report::study::FIGURE_DIR;
@@ -73,6 +81,11 @@ pub fn run(a: Args) -> Result<()> {
     prepare_out_dir(&a.out, a.force)?;
     clear_outputs(&a.out)?;
     let build = build_id();
+    if ctx.scenario.study.method == daf_study::scenario::StudyMethod::Screened {
+        write_atomic(&a.out.join("scenario.toml"), ctx.scenario.to_toml().as_bytes())?;
+        crate::cmd_screen::run_screened(&ctx, shard, &pool, &a.out, build, total)?;
+        return print_json(a.json, &a.out);
+    }
     // The journal first: from here on a kill leaves a folder that `--resume` can continue.
     let journal =
         checkpoint::Writer::create(&a.out.join(checkpoint::FILE), &header(&ctx, shard, &build))?;
@@ -127,7 +140,14 @@ fn study_of(a: &Args, resumed: Option<&checkpoint::Header>) -> Result<(StudyCont
             None => anyhow::Error::new(e),
         }
     })?;
-    if shard.n > ctx.scenario.study.samples {
+    let screened = ctx.scenario.study.method == daf_study::scenario::StudyMethod::Screened;
+    if screened && shard.n > ctx.scenario.screening.days {
+        return Err(bad_input(format!(
+            "--shard {shard}: more shards than days (screening.days = {})",
+            ctx.scenario.screening.days
+        )));
+    }
+    if !screened && shard.n > ctx.scenario.study.samples {
         return Err(bad_input(format!(
             "--shard {shard}: more shards than samples per class ({})",
             ctx.scenario.study.samples

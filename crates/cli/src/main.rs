@@ -18,6 +18,7 @@ mod cmd_merge;
 mod cmd_pass;
 mod cmd_roughness;
 mod cmd_run;
+mod cmd_screen;
 mod cmd_traffic;
 mod cmd_wim;
 

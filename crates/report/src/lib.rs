@@ -3,6 +3,7 @@
 pub mod fit_figures;
 mod lateral;
 pub mod paper;
+pub mod screened;
 pub mod study;
 pub mod study_figures;
 mod study_fit_figures;

@@ -49,7 +49,7 @@ pub struct FigureData {
 }
 
 /// `fig-08.csv` for "Fig. 8".
-fn figure_file(caption: &str) -> String {
+pub(crate) fn figure_file(caption: &str) -> String {
     let n: String = caption.chars().filter(char::is_ascii_digit).collect();
     match n.parse::<u32>() {
         Ok(n) => format!("fig-{n:02}.csv"),
@@ -650,7 +650,7 @@ th,td{border-top:1px solid #bbb;border-bottom:1px solid #bbb;padding:3px 8px;tex
 td:first-child,th:first-child{text-align:left}.note{font-size:12px;color:#444;max-width:60em}\
 figure{margin:1.5em 0}figure svg{max-width:100%;height:auto}pre{background:#f7f7f7;padding:1em;overflow-x:auto;font-size:12px}";
 
-fn to_html(blocks: &[Block]) -> String {
+pub(crate) fn to_html(blocks: &[Block]) -> String {
     let mut s = String::from(
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>daf study report</title>\n",
     );
@@ -697,7 +697,7 @@ fn inline_code(t: &str) -> String {
         .collect()
 }
 
-fn to_markdown(blocks: &[Block]) -> String {
+pub(crate) fn to_markdown(blocks: &[Block]) -> String {
     let mut s = String::new();
     let mut first = true;
     for b in blocks {

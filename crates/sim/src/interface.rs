@@ -108,7 +108,7 @@ fn knot_slope(ts: &[f64], xs: &[f64], k: usize) -> f64 {
 }
 
 /// Position and speed of the monotone interpolant at `t`.
-fn monotone(ts: &[f64], xs: &[f64], t: f64) -> (f64, f64) {
+pub(crate) fn monotone(ts: &[f64], xs: &[f64], t: f64) -> (f64, f64) {
     let n = ts.len();
     debug_assert!(n >= 2 && xs.len() == n, "a monotone trajectory needs two samples");
     let k = segment(ts, t);

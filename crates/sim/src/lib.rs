@@ -28,6 +28,7 @@ pub mod roughness;
 pub mod vehicle;
 
 // Random traffic.
+pub mod screening;
 pub mod traffic;
 
 pub use deck::{Deck, Probe, ShapeEval};

@@ -358,7 +358,7 @@ pub fn pot_options(sc: &Scenario, seed: u64) -> PotOptions {
 /// an MLE the prior cannot reach, no convergence — is a skip with its reason, not an error of
 /// the run: small runs still run (docs/cli.md). An invalid option is an error (exit 2) naming its key;
 /// [`Scenario::validate`] catches those before any sample runs.
-fn fit_one(sc: &Scenario, data: &[f64], seed: u64) -> Result<FitOutcome, StudyError> {
+pub(crate) fn fit_one(sc: &Scenario, data: &[f64], seed: u64) -> Result<FitOutcome, StudyError> {
     if let Some(i) = data.iter().position(|x| !x.is_finite()) {
         return Ok(FitOutcome::Skipped {
             reason: format!("value {} of the column is not finite", i + 1),

@@ -21,6 +21,8 @@ pub mod resumable;
 pub mod runner;
 pub mod samples;
 pub mod scenario;
+pub mod screen;
+pub mod screen_fits;
 pub mod seeds;
 pub mod shard;
 

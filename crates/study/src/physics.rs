@@ -373,7 +373,7 @@ impl StudyContext {
         self.bridge.frequencies().to_vec()
     }
 
-    fn generator(&self, class: &str) -> Option<&ProfileGenerator> {
+    pub(crate) fn generator(&self, class: &str) -> Option<&ProfileGenerator> {
         self.generators.iter().find(|(c, _)| c == class).and_then(|(_, g)| g.as_ref())
     }
 }

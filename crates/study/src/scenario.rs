@@ -38,6 +38,8 @@ pub struct Scenario {
     pub fit: FitSection,
     /// The design codes set beside the predictions.
     pub codes: CodesSection,
+    /// The static screening of a screened study (`study.method = "screened"`).
+    pub screening: crate::screen::ScreeningSection,
 }
 
 impl Default for Scenario {
@@ -53,6 +55,7 @@ impl Default for Scenario {
             output: OutputSection::default(),
             fit: FitSection::default(),
             codes: CodesSection::default(),
+            screening: crate::screen::ScreeningSection::default(),
         }
     }
 }
@@ -88,6 +91,24 @@ pub struct StudySection {
     /// Example samples per class whose ΔD(t) history the report draws (Fig. 7); re-simulated from
     /// their seeds when the report is made, so they need no storage in a shard.
     pub examples: usize,
+    /// `"windows"` (the paper's: independent traffic windows, the extremes of their DAFs) or
+    /// `"screened"` (days of traffic screened statically, their critical events re-run, the
+    /// characteristic static and total effects and the assessment dynamic ratio).
+    pub method: StudyMethod,
+    /// Days of traffic in a year: return periods in years count `days_per_year` days each
+    /// (250 working days, the BTLS and Eurocode convention).
+    pub days_per_year: f64,
+}
+
+/// How a study samples the traffic.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StudyMethod {
+    /// Independent windows of `traffic.duration` s (the paper).
+    #[default]
+    Windows,
+    /// Days of traffic screened statically (`[screening]`).
+    Screened,
 }
 
 impl Default for StudySection {
@@ -97,6 +118,8 @@ impl Default for StudySection {
             classes: vec!["A".into(), "B".into(), "C".into()],
             samples: 200,
             examples: 10,
+            method: StudyMethod::Windows,
+            days_per_year: 250.0,
         }
     }
 }
@@ -174,6 +197,9 @@ pub struct FitSection {
     /// girder with the largest static maximum), `"section"` (the mean over the girders) and
     /// `"girder<j>"`; a line beam fits its section alone.
     pub targets: Vec<String>,
+    /// Return periods in years of `study.days_per_year` days (the screened study's levels, and
+    /// the windows study's levels in years where traffic makes windows physical).
+    pub return_periods_years: Vec<f64>,
 }
 
 impl Default for FitSection {
@@ -189,6 +215,7 @@ impl Default for FitSection {
             periods: vec![25.0, 50.0, 75.0, 100.0],
             per_period: 1.0,
             targets: vec!["governing".into(), "section".into()],
+            return_periods_years: vec![50.0, 100.0, 1000.0],
         }
     }
 }
@@ -245,6 +272,31 @@ impl Scenario {
         }
         if self.fit.targets.is_empty() {
             return Err(bad("fit.targets", "needs at least one target"));
+        }
+        let dpy = self.study.days_per_year;
+        if !(dpy.is_finite() && dpy > 0.0 && dpy <= 366.0) {
+            return Err(bad("study.days_per_year", format!("{dpy} is not in (0, 366]")));
+        }
+        if self.fit.return_periods_years.is_empty() {
+            return Err(bad("fit.return_periods_years", "needs at least one return period"));
+        }
+        for (i, &r) in self.fit.return_periods_years.iter().enumerate() {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(bad(
+                    &format!("fit.return_periods_years[{i}]"),
+                    format!("{r} years is not a positive return period"),
+                ));
+            }
+        }
+        self.screening.validate()?;
+        if self.study.method == StudyMethod::Screened
+            && self.traffic.boundary == daf_sim::traffic::Boundary::Ring
+        {
+            return Err(bad(
+                "traffic.boundary",
+                "the screened study runs days of traffic on the open road; a ring has no \
+                 arrivals (set boundary = \"open\")",
+            ));
         }
         let st = &self.study;
         if st.classes.is_empty() {

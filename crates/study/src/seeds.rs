@@ -49,6 +49,21 @@ pub fn sample_rng(master: u64, class: &str, index: usize, component: Component) 
     rng
 }
 
+/// The generator of `component` for day `day` of a screened study (the automaton, the gross
+/// weights): one stream per day, so a day is the same whatever the shard that runs it.
+pub fn day_rng(master: u64, day: usize, component: Component) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(master);
+    rng.set_stream(key64(&format!("daf/day/{day}/{}", component.tag())));
+    rng
+}
+
+/// The road of the `event`-th re-run event of day `day` on roughness class `class`.
+pub fn event_rng(master: u64, class: &str, day: usize, event: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(master);
+    rng.set_stream(key64(&format!("daf/event/{class}/{day}/{event}/roughness")));
+    rng
+}
+
 /// The MCMC seed of the fit of `measure` at span fraction `fraction` for `class`.
 pub fn fit_seed(master: u64, class: &str, fraction: f64, measure: &str) -> u64 {
     key64(&format!("daf/fit/{master}/{class}/{fraction}/{measure}"))

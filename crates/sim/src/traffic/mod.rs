@@ -5,6 +5,7 @@
 //!   Nagel–Schreckenberg with slowdown `p`), open road or ring.
 //! - [`config`]: the `[traffic]` table and its validation.
 //! - [`ring`]: random placement on a ring and the fundamental diagram.
+//! - [`stream`]: the open road run continuously (the static screening of long traffic).
 //! - [`window`]: one sample — warm-up, the window over the bridge, trajectories.
 //! - [`wim`]: weigh-in-motion records (CASTOR, CSV) as the traffic instead of the automaton;
 //!   [`wim_config`]: the `traffic.source` and `[traffic.wim]` keys.
@@ -16,6 +17,7 @@
 pub mod ca;
 pub mod config;
 pub mod ring;
+pub mod stream;
 pub mod wim;
 pub mod wim_config;
 pub mod window;
@@ -38,5 +40,6 @@ fn own_generator<R: rand::Rng + ?Sized>(rng: &mut R) -> rand::rngs::ChaCha8Rng {
     rand::rngs::ChaCha8Rng::from_seed(seed)
 }
 
+pub use stream::RoadStream;
 pub use wim_config::{TrafficSource, WimConfig};
 pub use window::{LaneSwitch, TrafficSample, TrafficStats, WindowVehicle, sample_window};

@@ -79,7 +79,7 @@ pub struct TrafficSample {
 }
 
 /// Where the road lies relative to the bridge.
-struct Geometry {
+pub(super) struct Geometry {
     /// Road position of the left support, m from the start of cell 0.
     bridge_start: f64,
     /// Ring circumference, m (0 on an open road).
@@ -89,7 +89,7 @@ struct Geometry {
 
 impl Geometry {
     /// Bridge coordinate of the front bumper of a vehicle whose front is in `front`.
-    fn front_x(&self, front: usize) -> f64 {
+    pub(super) fn front_x(&self, front: usize) -> f64 {
         let x = (front as f64 + 1.0) * self.cell - self.bridge_start;
         if self.ring > 0.0 {
             // Measured the short way round, so the bridge sits in the middle of the range.
@@ -102,7 +102,7 @@ impl Geometry {
 }
 
 /// Check the geometry and build the automaton in its initial state.
-fn build<R: Rng + ?Sized>(
+pub(super) fn build<R: Rng + ?Sized>(
     traffic: &Traffic,
     span: f64,
     approach: f64,
@@ -200,14 +200,14 @@ fn build<R: Rng + ?Sized>(
 /// Arrivals at the upstream end of an open road: per lane, shifted-exponential headways
 /// `h = min_headway + Exp(mean − min_headway)` with `mean = 3600 / flow`; each arrival waits in
 /// a queue until its lane's entry cells are free.
-struct Arrivals {
+pub(super) struct Arrivals {
     next: Vec<f64>,
     queue: Vec<VecDeque<usize>>,
     max_queue: usize,
 }
 
 impl Arrivals {
-    fn new<R: Rng + ?Sized>(traffic: &Traffic, rng: &mut R) -> Self {
+    pub(super) fn new<R: Rng + ?Sized>(traffic: &Traffic, rng: &mut R) -> Self {
         let c = &traffic.config;
         let next = c.flow.iter().map(|&q| headway(q, c.min_headway, rng)).collect();
         Self { next, queue: vec![VecDeque::new(); c.lanes], max_queue: 0 }
@@ -215,7 +215,7 @@ impl Arrivals {
 
     /// Queue every arrival up to time `t`, then let the head of each lane's queue in if there
     /// is room.
-    fn admit<R: Rng + ?Sized>(
+    pub(super) fn admit<R: Rng + ?Sized>(
         &mut self,
         traffic: &Traffic,
         ca: &mut Automaton,
@@ -240,7 +240,7 @@ impl Arrivals {
         }
     }
 
-    fn queued(&self) -> usize {
+    pub(super) fn queued(&self) -> usize {
         self.queue.iter().map(VecDeque::len).sum()
     }
 }

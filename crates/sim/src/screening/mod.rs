@@ -1,0 +1,642 @@
+//! The static screening of long traffic (`docs/screening.md`): the automaton runs a whole day
+//! on the open road, the static effect of the traffic at every output is evaluated from exact
+//! influence lines whenever a vehicle is on the deck, and each day's largest *events* are kept
+//! with their vehicles, so that the coupled dynamics can re-run them.
+//!
+//! - An **event** is a stretch of time during which some axle is on the deck, from the deck
+//!   being clear to its being clear again. Its static maximum at an output is the largest value
+//!   over the event.
+//! - **Time resolution.** Between two automaton updates every vehicle follows the monotone cubic
+//!   trajectory the coupled solver uses ([`crate::Trajectory::Monotone`]); the effects are
+//!   sampled so that no vehicle moves more than `dx` metres between samples, and each local
+//!   maximum is refined by the vertex of the parabola through it and its neighbours. A peak of
+//!   a smooth influence line is then found to a relative error of order `(dx/L)³`.
+//! - **Pruning.** An update interval whose upper bound (every wheel at its line's largest value)
+//!   cannot beat what the day has already kept is not evaluated: the kept events and the daily
+//!   maxima are exactly those of the full evaluation (tested), at a fraction of its cost.
+
+pub mod lines;
+
+use rand::Rng;
+use rand::rngs::ChaCha8Rng;
+
+pub use lines::StaticLines;
+
+use crate::SimError;
+use crate::fleet::GvwVariation;
+use crate::interface::monotone;
+use crate::traffic::{RoadStream, Traffic};
+
+/// A vehicle type as the screening sees it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScreenType {
+    /// Per wheel: distance behind the front axle (m), lateral offset from the vehicle's
+    /// centreline (m, + left), nominal static load (N).
+    pub wheels: Vec<(f64, f64, f64)>,
+    /// m: front axle to the last axle.
+    pub rear: f64,
+    /// m: front bumper to the front axle.
+    pub front_overhang: f64,
+}
+
+impl ScreenType {
+    /// N: the nominal gross weight.
+    pub fn gvw(&self) -> f64 {
+        self.wheels.iter().map(|w| w.2).sum()
+    }
+}
+
+/// What to screen and how.
+#[derive(Clone, Debug)]
+pub struct ScreenOptions {
+    /// s: length of the day (automaton time after the warm-up).
+    pub day_length: f64,
+    /// Events kept per day and ranking group.
+    pub top: usize,
+    /// Ranking groups: each a set of output indices whose largest value is an event's score
+    /// (a location's governing girder, its section, one girder).
+    pub groups: Vec<Vec<usize>>,
+    /// m: most any vehicle moves between two samples of the effects.
+    pub dx: f64,
+    /// m: approach before the deck (the dynamic re-run starts when the first vehicle of an event
+    /// reaches it).
+    pub approach: f64,
+    /// Per-vehicle variation of the gross weight (`None`: nominal weights).
+    pub gvw: Option<GvwVariation>,
+    /// Skip intervals that cannot change the result (`false` only to test that it changes
+    /// nothing).
+    pub prune: bool,
+}
+
+/// A vehicle of a kept event.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EventVehicle {
+    /// Id in the day's automaton run.
+    pub id: u64,
+    /// Traffic class index.
+    pub class: usize,
+    /// Lane on the deck (0 = slow lane).
+    pub lane: usize,
+    /// Gross weight as a multiple of its type's nominal one.
+    pub gvw_factor: f64,
+    /// s from the start of the day: knots of its front-axle trajectory, one per update, from
+    /// before it reached the approach to after it left the deck.
+    pub t: Vec<f64>,
+    /// m: front-axle positions at the knots (bridge coordinates).
+    pub x: Vec<f64>,
+}
+
+/// An event's static maximum at one output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Peak {
+    /// m: the static effect (`−∞` where the event was not evaluated because it could not rank).
+    pub value: f64,
+    /// s from the start of the day.
+    pub t: f64,
+    /// Vehicles with an axle on the deck then.
+    pub vehicles: usize,
+    /// N: their gross weight.
+    pub gvw: f64,
+}
+
+const NO_PEAK: Peak = Peak { value: f64::NEG_INFINITY, t: f64::NAN, vehicles: 0, gvw: 0.0 };
+
+/// A kept event.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScreenEvent {
+    /// s from the start of the day: the first update interval with an axle on the deck.
+    pub start: f64,
+    /// s: the end of the last such interval.
+    pub end: f64,
+    /// Per output.
+    pub peaks: Vec<Peak>,
+    /// Its vehicles, by id.
+    pub vehicles: Vec<EventVehicle>,
+}
+
+impl ScreenEvent {
+    /// Score of the event in a ranking group: its largest peak there.
+    pub fn score(&self, group: &[usize]) -> f64 {
+        group.iter().map(|&o| self.peaks[o].value).fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// s: when the first of its vehicles reaches the approach, rounded down to an update.
+    pub fn window_start(&self, approach: f64, time_step: f64) -> f64 {
+        let t = self
+            .vehicles
+            .iter()
+            .map(|v| {
+                let k = v.x.iter().position(|&x| x >= -approach).unwrap_or(v.x.len() - 1);
+                v.t[k.saturating_sub(1)]
+            })
+            .fold(f64::INFINITY, f64::min);
+        (t / time_step).floor() * time_step
+    }
+}
+
+/// A screened day.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DayScreen {
+    /// Vehicles whose front axle reached the deck during the day.
+    pub crossings: u64,
+    /// Events in the day.
+    pub events: u64,
+    /// The kept events, in time order.
+    pub kept: Vec<ScreenEvent>,
+    /// Per output: the index in `kept` of the day's largest static effect (`None`: no event).
+    pub best: Vec<Option<usize>>,
+    /// Per ranking group: indices in `kept` of its `top` largest events, largest first.
+    pub top: Vec<Vec<usize>>,
+    /// Update intervals with an axle on the deck, and those evaluated (a cost figure).
+    pub occupied: u64,
+    /// Intervals evaluated.
+    pub evaluated: u64,
+    /// Most vehicles waiting at the entry.
+    pub max_queue: usize,
+}
+
+/// A vehicle followed on the road.
+struct Tracked {
+    id: u64,
+    class: usize,
+    f: f64,
+    /// Front-axle positions at the last four updates (k−3 … k), and how many are known.
+    xs: [f64; 4],
+    known: usize,
+    lane: usize,
+    /// Knots while near the deck.
+    t: Vec<f64>,
+    x: Vec<f64>,
+    /// Lane when it first came near the deck (its lane on it: no lane changes there).
+    deck_lane: Option<usize>,
+}
+
+/// The open event.
+struct Open {
+    start: f64,
+    end: f64,
+    peaks: Vec<Peak>,
+    members: Vec<u64>,
+    /// Members that have left the road before the event closed.
+    departed: Vec<EventVehicle>,
+}
+
+fn event_vehicle(t: &Tracked) -> EventVehicle {
+    EventVehicle {
+        id: t.id,
+        class: t.class,
+        lane: t.deck_lane.unwrap_or(t.lane),
+        gvw_factor: t.f,
+        t: t.t.clone(),
+        x: t.x.clone(),
+    }
+}
+
+/// Per output, the last two samples of an unbroken run of evaluations (for the refinement).
+#[derive(Clone, Copy)]
+struct Recent {
+    t: [f64; 2],
+    v: [f64; 2],
+    n: [usize; 2],
+    g: [f64; 2],
+    len: usize,
+}
+
+const RECENT0: Recent = Recent { t: [0.0; 2], v: [0.0; 2], n: [0; 2], g: [0.0; 2], len: 0 };
+
+/// The day's running bests.
+struct Bests {
+    kept: Vec<ScreenEvent>,
+    best: Vec<Option<usize>>,
+    top: Vec<Vec<usize>>,
+}
+
+impl Bests {
+    fn threshold_output(&self, o: usize) -> f64 {
+        self.best[o].map_or(f64::NEG_INFINITY, |i| self.kept[i].peaks[o].value)
+    }
+
+    fn threshold_group(&self, g: usize, group: &[usize], top: usize) -> f64 {
+        if self.top[g].len() < top {
+            f64::NEG_INFINITY
+        } else {
+            self.kept[*self.top[g].last().expect("full")].score(group)
+        }
+    }
+
+    /// Offer a closed event; keep it if it ranks anywhere.
+    fn offer(&mut self, ev: ScreenEvent, groups: &[Vec<usize>], top: usize) {
+        let idx = self.kept.len();
+        let mut used = false;
+        for o in 0..ev.peaks.len() {
+            let v = ev.peaks[o].value;
+            if v > self.threshold_output(o) && v.is_finite() {
+                self.best[o] = Some(idx);
+                used = true;
+            }
+        }
+        for (g, group) in groups.iter().enumerate() {
+            let s = ev.score(group);
+            if !s.is_finite() || s <= self.threshold_group(g, group, top) {
+                continue;
+            }
+            let list = &mut self.top[g];
+            let kept = &self.kept;
+            let pos = list.partition_point(|&i| kept[i].score(group) >= s);
+            list.insert(pos, idx);
+            list.truncate(top);
+            used = true;
+        }
+        if used {
+            self.kept.push(ev);
+            if self.kept.len() > 8 * (top * groups.len() + self.best.len()) + 64 {
+                self.collect();
+            }
+        }
+    }
+
+    /// Drop the events nothing refers to any more.
+    fn collect(&mut self) {
+        let mut live = vec![false; self.kept.len()];
+        for i in self.best.iter().flatten().chain(self.top.iter().flatten()) {
+            live[*i] = true;
+        }
+        let mut map = vec![usize::MAX; self.kept.len()];
+        let mut out = Vec::new();
+        for (i, ev) in std::mem::take(&mut self.kept).into_iter().enumerate() {
+            if live[i] {
+                map[i] = out.len();
+                out.push(ev);
+            }
+        }
+        self.kept = out;
+        for b in self.best.iter_mut().flatten() {
+            *b = map[*b];
+        }
+        for l in &mut self.top {
+            for i in l.iter_mut() {
+                *i = map[*i];
+            }
+        }
+    }
+}
+
+/// The deck's static lines and each traffic class's wheel tracks and bounds, built once and
+/// shared by every screened day.
+pub struct Screener {
+    lines: StaticLines,
+    span: f64,
+    types: Vec<ScreenType>,
+    /// `[class][lane]`: the track of each wheel.
+    wheel_tracks: Vec<Vec<Vec<usize>>>,
+    /// `[class][lane]`: per output, the bound of the class's nominal vehicle in that lane.
+    bounds: Vec<Vec<Vec<f64>>>,
+}
+
+impl Screener {
+    /// The screener of `deck`'s outputs at `fractions` for vehicle types `types` (one per
+    /// traffic class) in lanes centred at `lanes` (m).
+    pub fn new(
+        deck: &dyn crate::Deck,
+        fractions: &[f64],
+        types: Vec<ScreenType>,
+        lanes: &[f64],
+    ) -> Self {
+        let mut lines = StaticLines::new(deck, fractions);
+        let no = lines.outputs();
+        let mut wheel_tracks = Vec::with_capacity(types.len());
+        let mut bounds = Vec::with_capacity(types.len());
+        for ty in &types {
+            let mut per_lane = Vec::with_capacity(lanes.len());
+            let mut per_lane_bound = Vec::with_capacity(lanes.len());
+            for &yc in lanes {
+                let tr: Vec<usize> =
+                    ty.wheels.iter().map(|w| lines.track(deck, yc + w.1)).collect();
+                let mut b = vec![0.0; no];
+                for (w, &t) in ty.wheels.iter().zip(&tr) {
+                    for (bo, m) in b.iter_mut().zip(lines.max(t)) {
+                        *bo += w.2 * m;
+                    }
+                }
+                per_lane.push(tr);
+                per_lane_bound.push(b);
+            }
+            wheel_tracks.push(per_lane);
+            bounds.push(per_lane_bound);
+        }
+        Self { lines, span: deck.length(), types, wheel_tracks, bounds }
+    }
+
+    /// Number of outputs (as the coupled solver orders them for the same fractions).
+    pub fn outputs(&self) -> usize {
+        self.lines.outputs()
+    }
+
+    /// m (per N, summed): the static effect at every output of the wheels of a vehicle of
+    /// `class` in `lane` with its front axle at `x_front`, scaled by `factor`, added to `out`.
+    pub fn add_vehicle(
+        &self,
+        class: usize,
+        lane: usize,
+        x_front: f64,
+        factor: f64,
+        out: &mut [f64],
+    ) {
+        let ty = &self.types[class];
+        for (w, &track) in ty.wheels.iter().zip(&self.wheel_tracks[class][lane]) {
+            self.lines.add(track, x_front - w.0, factor * w.2, out);
+        }
+    }
+}
+
+/// Screen one day of `traffic` with `screener`. `rng` drives the automaton (32 bytes are
+/// drawn), `fleet` the gross-weight factors (one draw per vehicle, in order of entry, when
+/// `opts.gvw` is set).
+pub fn screen_day<R: Rng + ?Sized>(
+    traffic: &Traffic,
+    screener: &Screener,
+    opts: &ScreenOptions,
+    rng: &mut R,
+    fleet: &mut ChaCha8Rng,
+) -> Result<DayScreen, SimError> {
+    let span = screener.span;
+    let types = &screener.types;
+    let c = &traffic.config;
+    let dt = c.time_step;
+    if types.len() != traffic.classes.len() {
+        return Err(SimError::invalid("traffic.class", "one screening type per class"));
+    }
+    if screener.wheel_tracks.first().is_some_and(|l| l.len() < c.lanes) {
+        return Err(SimError::invalid("bridge.lanes", "a centre per lane"));
+    }
+    if !(opts.dx.is_finite() && opts.dx > 0.0) {
+        return Err(SimError::invalid("screening.dx", "must be positive"));
+    }
+    let no = screener.outputs();
+    let bounds = &screener.bounds;
+    let vmax = *c.max_speed.iter().max().expect("validated") as f64 * c.cell_length;
+    let margin = 3.0 * vmax;
+    let max_rear = types.iter().map(|t| t.rear).fold(0.0, f64::max);
+    let zone = (-opts.approach - margin, span + max_rear + margin);
+
+    let mut road = RoadStream::new(traffic, span, opts.approach, rng)?;
+    let warm = traffic.warmup_steps;
+    // A deck never clear for this long after the day's end: traffic jammed on it for good.
+    let overrun = opts.day_length + 3600.0;
+    let mut tracked: Vec<Tracked> = Vec::new();
+    let mut bests =
+        Bests { kept: Vec::new(), best: vec![None; no], top: vec![Vec::new(); opts.groups.len()] };
+    let mut open: Option<Open> = None;
+    let mut prev_clear = false;
+    let mut recent = vec![RECENT0; no];
+    let mut out = vec![0.0; no];
+    let mut ub = vec![0.0; no];
+    let mut on_deck: Vec<usize> = Vec::new();
+    let (mut crossings, mut events, mut occupied, mut evaluated, mut max_queue) = (0, 0, 0, 0, 0);
+    let ts4 = [-3.0 * dt, -2.0 * dt, -dt, 0.0];
+    let mut k: u64 = 0;
+    loop {
+        road.step();
+        k += 1;
+        max_queue = max_queue.max(road.queued());
+        // Follow the road's vehicles (both lists by increasing id).
+        let vs = road.vehicles();
+        let mut next = Vec::with_capacity(vs.len());
+        let mut old = std::mem::take(&mut tracked).into_iter().peekable();
+        let gone = |o: Tracked, open: &mut Option<Open>| {
+            // A vehicle of the open event that leaves the road keeps its place in it.
+            if let Some(ev) = open.as_mut()
+                && ev.members.contains(&o.id)
+            {
+                ev.departed.push(event_vehicle(&o));
+            }
+        };
+        for v in vs {
+            while let Some(o) = old.next_if(|o| o.id < v.id) {
+                gone(o, &mut open);
+            }
+            let ty = &types[v.class];
+            let x = road.front_x(v.front) - ty.front_overhang;
+            let mut tr = match old.next_if(|o| o.id == v.id) {
+                Some(o) => o,
+                None => {
+                    let f = match &opts.gvw {
+                        Some(g) => g.draw(fleet),
+                        None => 1.0,
+                    };
+                    Tracked {
+                        id: v.id,
+                        class: v.class,
+                        f,
+                        xs: [x; 4],
+                        known: 0,
+                        lane: v.lane,
+                        t: Vec::new(),
+                        x: Vec::new(),
+                        deck_lane: None,
+                    }
+                }
+            };
+            tr.xs = [tr.xs[1], tr.xs[2], tr.xs[3], x];
+            tr.known = (tr.known + 1).min(4);
+            tr.lane = v.lane;
+            if x >= zone.0 && x - ty.rear <= zone.1 {
+                tr.deck_lane.get_or_insert(v.lane);
+                tr.t.push((k as f64 - warm as f64) * dt);
+                tr.x.push(x);
+            }
+            next.push(tr);
+        }
+        for o in old {
+            gone(o, &mut open);
+        }
+        tracked = next;
+        if k < 3 {
+            continue;
+        }
+        // The interval [k−2, k−1] in day time (the day starts after the warm-up).
+        let ta = (k as f64 - 2.0 - warm as f64) * dt;
+        on_deck.clear();
+        for (i, tr) in tracked.iter().enumerate() {
+            let ty = &types[tr.class];
+            if tr.known >= 4 && tr.xs[2] > 0.0 && tr.xs[1] - ty.rear < span {
+                on_deck.push(i);
+                if tr.xs[1] <= 0.0 && ta >= 0.0 && ta < opts.day_length {
+                    crossings += 1;
+                }
+            }
+        }
+        if on_deck.is_empty() {
+            if let Some(ev) = open.take() {
+                let mut vehicles: Vec<EventVehicle> = ev
+                    .members
+                    .iter()
+                    .filter_map(|id| tracked.iter().find(|t| t.id == *id))
+                    .map(event_vehicle)
+                    .chain(ev.departed)
+                    .collect();
+                vehicles.sort_by_key(|v| v.id);
+                events += 1;
+                let ev = ScreenEvent { start: ev.start, end: ev.end, peaks: ev.peaks, vehicles };
+                bests.offer(ev, &opts.groups, opts.top);
+            }
+            prev_clear = true;
+            recent.fill(RECENT0);
+            if ta >= opts.day_length {
+                break;
+            }
+            // Forget the knots of vehicles that have left the zone.
+            for tr in &mut tracked {
+                if tr.xs[3] - types[tr.class].rear > zone.1 && !tr.t.is_empty() {
+                    tr.t = Vec::new();
+                    tr.x = Vec::new();
+                }
+            }
+            continue;
+        }
+        if ta > overrun {
+            return Err(SimError::invalid(
+                "traffic.flow",
+                "the deck was never clear in the hour after the day's end: the traffic is \
+                 jammed on it (lower the flow)",
+            ));
+        }
+        let starts = std::mem::replace(&mut prev_clear, false);
+        // An event starts on a clear deck within the day (one under way when the day starts
+        // belongs to the day before).
+        if open.is_none() && !(starts && ta >= 0.0 && ta < opts.day_length) {
+            continue;
+        }
+        occupied += 1;
+        let ev = open.get_or_insert_with(|| Open {
+            start: ta,
+            end: ta,
+            peaks: vec![NO_PEAK; no],
+            members: Vec::new(),
+            departed: Vec::new(),
+        });
+        ev.end = ta + dt;
+        for &i in &on_deck {
+            if !ev.members.contains(&tracked[i].id) {
+                ev.members.push(tracked[i].id);
+            }
+        }
+        // The bound: every wheel at its line's largest value.
+        ub.fill(0.0);
+        for &i in &on_deck {
+            let tr = &tracked[i];
+            let lane = tr.deck_lane.unwrap_or(tr.lane).min(c.lanes - 1);
+            for (u, b) in ub.iter_mut().zip(&bounds[tr.class][lane]) {
+                *u += tr.f * b;
+            }
+        }
+        let can_rank = !opts.prune
+            || (0..no).any(|o| ub[o] > bests.threshold_output(o).max(ev.peaks[o].value))
+            || opts.groups.iter().enumerate().any(|(g, group)| {
+                let s = group.iter().map(|&o| ub[o]).fold(f64::NEG_INFINITY, f64::max);
+                s > bests.threshold_group(g, group, opts.top)
+            });
+        if !can_rank {
+            recent.fill(RECENT0);
+            continue;
+        }
+        evaluated += 1;
+        let travel =
+            on_deck.iter().map(|&i| tracked[i].xs[2] - tracked[i].xs[1]).fold(0.0, f64::max);
+        let m = ((travel / opts.dx).ceil() as usize).max(1);
+        for s in 0..m {
+            let tau = -2.0 * dt + dt * s as f64 / m as f64;
+            out.fill(0.0);
+            let (mut n_on, mut gvw_on) = (0, 0.0);
+            for &i in &on_deck {
+                let tr = &tracked[i];
+                let ty = &types[tr.class];
+                let xf = monotone(&ts4, &tr.xs, tau).0;
+                if xf > 0.0 && xf - ty.rear < span {
+                    n_on += 1;
+                    gvw_on += tr.f * ty.gvw();
+                }
+                let lane = tr.deck_lane.unwrap_or(tr.lane).min(c.lanes - 1);
+                screener.add_vehicle(tr.class, lane, xf, tr.f, &mut out);
+            }
+            let t = ta + dt * s as f64 / m as f64;
+            for o in 0..no {
+                let r = &mut recent[o];
+                let v = out[o];
+                let p = &mut ev.peaks[o];
+                if v > p.value {
+                    *p = Peak { value: v, t, vehicles: n_on, gvw: gvw_on };
+                }
+                if r.len == 2 && r.v[1] >= r.v[0] && r.v[1] >= v && r.v[1] >= p.value {
+                    if let Some((tv, vv)) = vertex((r.t[0], r.v[0]), (r.t[1], r.v[1]), (t, v)) {
+                        if vv > p.value {
+                            *p = Peak { value: vv, t: tv, vehicles: r.n[1], gvw: r.g[1] };
+                        }
+                    }
+                }
+                if r.len == 2 {
+                    r.t[0] = r.t[1];
+                    r.v[0] = r.v[1];
+                    r.n[0] = r.n[1];
+                    r.g[0] = r.g[1];
+                }
+                let j = r.len.min(1);
+                r.t[j] = t;
+                r.v[j] = v;
+                r.n[j] = n_on;
+                r.g[j] = gvw_on;
+                r.len = (r.len + 1).min(2);
+            }
+        }
+    }
+    bests.collect();
+    // Kept events in time order, the lists re-pointed.
+    let mut order: Vec<usize> = (0..bests.kept.len()).collect();
+    order.sort_by(|&a, &b| bests.kept[a].start.total_cmp(&bests.kept[b].start));
+    let mut map = vec![0; order.len()];
+    for (new, &old) in order.iter().enumerate() {
+        map[old] = new;
+    }
+    let mut kept: Vec<Option<ScreenEvent>> = bests.kept.into_iter().map(Some).collect();
+    let kept: Vec<ScreenEvent> = order.iter().map(|&i| kept[i].take().expect("once")).collect();
+    Ok(DayScreen {
+        crossings,
+        events,
+        kept,
+        best: bests.best.iter().map(|b| b.map(|i| map[i])).collect(),
+        top: bests.top.iter().map(|l| l.iter().map(|&i| map[i]).collect()).collect(),
+        occupied,
+        evaluated,
+        max_queue,
+    })
+}
+
+/// Vertex of the parabola through three samples (time, value) with the middle one the largest:
+/// its time (within the outer two) and value; `None` when the three are collinear.
+fn vertex(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> Option<(f64, f64)> {
+    let (d0, d2) = (a.0 - b.0, c.0 - b.0);
+    if !(d0 < 0.0 && d2 > 0.0) {
+        return None;
+    }
+    let (s0, s2) = ((a.1 - b.1) / d0, (c.1 - b.1) / d2);
+    let curv = (s2 - s0) / (d2 - d0);
+    if !(curv < 0.0) {
+        return None;
+    }
+    let slope = s2 - curv * d2;
+    let tau = (-slope / (2.0 * curv)).clamp(d0, d2);
+    Some((b.0 + tau, b.1 + slope * tau + curv * tau * tau))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vertex_of_a_parabola_is_exact() {
+        let p = |t: f64| 2.0 - 3.0 * (t - 0.37).powi(2);
+        let (tv, vv) = vertex((0.1, p(0.1)), (0.3, p(0.3)), (0.6, p(0.6))).unwrap();
+        assert!((tv - 0.37).abs() < 1e-12 && (vv - 2.0).abs() < 1e-12, "{tv} {vv}");
+        assert!(vertex((0.0, 1.0), (1.0, 2.0), (2.0, 3.0)).is_none());
+    }
+}
