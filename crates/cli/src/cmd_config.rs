@@ -17,6 +17,18 @@ pub enum Command {
         /// The scenario file.
         file: PathBuf,
     },
+    /// Print a `daf pass` scenario re-running one event of a screened study (its day screened
+    /// again from the scenario's seed): `daf config event --day D --event E screened.toml`.
+    Event {
+        /// The screened study's scenario file.
+        file: PathBuf,
+        /// Day (as in `events.csv`).
+        #[arg(long)]
+        day: usize,
+        /// Re-run event of that day (the `event` column of `events.csv`).
+        #[arg(long)]
+        event: usize,
+    },
 }
 
 /// Run `daf config`.
@@ -37,6 +49,28 @@ pub fn run(command: Command) -> Result<()> {
                     eprintln!("daf: {}", crate::cmd_wim::source_line(&sc, w));
                 }
             }
+            Ok(())
+        }
+        Command::Event { file, day, event } => {
+            let sc = load_scenario(Some(&file))?;
+            if day >= sc.screening.days {
+                return Err(bad_input(format!(
+                    "--day {day}: the study screens days 0 to {} (screening.days)",
+                    sc.screening.days.saturating_sub(1)
+                )));
+            }
+            let ctx = daf_study::physics::StudyContext::new(sc)
+                .map_err(|e| anyhow::Error::new(e).context(file.display().to_string()))?;
+            let setup = daf_study::screen::ScreenSetup::new(&ctx)?;
+            let text = daf_study::screen::event_pass_toml(&ctx, &setup, day, event).map_err(
+                |e| match e {
+                    daf_study::StudyError::Scenario { key, reason } if key == "event" => {
+                        bad_input(format!("--event {event}: {reason}"))
+                    }
+                    e => anyhow::Error::new(e),
+                },
+            )?;
+            print!("{text}");
             Ok(())
         }
     }

@@ -204,7 +204,13 @@ mod tests {
             assert!(crate::fleet::find(n).is_some());
             c.build("vehicle[0]").unwrap();
         }
-        let fc = FleetVehicleConfig { speed: 20.0, entry_time: 0.0, lane: 0, gvw_factor: 1.0 };
+        let fc = FleetVehicleConfig {
+            speed: 20.0,
+            entry_time: 0.0,
+            lane: 0,
+            gvw_factor: 1.0,
+            trajectory: None,
+        };
         assert!(VehicleConfig::Truck2(fc).fleet().is_some());
     }
 

@@ -392,3 +392,71 @@ pub fn run_days(
         })
         .collect()
 }
+
+/// A `daf pass` scenario that re-runs event `e` of day `day` (its index among the day's re-run
+/// events, as in `events.csv`) on a smooth road: the study's deck and time stepping, the event's
+/// vehicles with their knots, lanes and gross-weight factors, its window and duration. Its
+/// static maxima are those of the event's rows of `events.csv`.
+pub fn event_pass_toml(
+    ctx: &StudyContext,
+    setup: &ScreenSetup,
+    day: usize,
+    e: usize,
+) -> Result<String, StudyError> {
+    let sc = &ctx.scenario;
+    let ds = setup.screen(ctx, day)?;
+    let events = reruns(&ds);
+    let Some(&k) = events.get(e) else {
+        return Err(StudyError::Scenario {
+            key: "event".into(),
+            reason: format!(
+                "day {day} has {} re-run event(s); there is no event {e}",
+                events.len()
+            ),
+        });
+    };
+    let ev = &ds.kept[k];
+    let t0 = ev.window_start(sc.simulation.approach_length, ctx.traffic.config.time_step);
+    let vehicles = event_vehicles(ctx, ev, t0)?;
+    let end =
+        last_exit(&vehicles, ctx.span(), ev.end - t0) + sc.simulation.tail_periods / ctx.f1_hz;
+    let steps = (end / sc.simulation.dt).ceil();
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ");
+    let mut s = format!(
+        "# daf pass: day {day}, re-run event {e} of the screened study (scenario {}), on a smooth \
+         road\n\n",
+        sc.hash()
+    );
+    let bridge = toml::to_string(&sc.bridge).expect("a bridge serializes");
+    s.push_str(&format!("[bridge]\n{bridge}\n"));
+    let sim = &sc.simulation;
+    s.push_str(&format!(
+        "[simulation]\ndt = {:?}\nduration = {:?}\nintegrator = \"{}\"\nmodes = {}\ntolerance = \
+         {:?}\nmax_iterations = {}\nactivation = \"approach\"\napproach_length = {:?}\n\n",
+        sim.dt,
+        steps * sim.dt,
+        match sim.integrator {
+            daf_sim::coupling::IntegratorName::Modal => "modal",
+            daf_sim::coupling::IntegratorName::Newmark => "newmark",
+        },
+        sim.modes,
+        sim.tolerance,
+        sim.max_iterations,
+        sim.approach_length
+    ));
+    s.push_str(&format!("[output]\nlocations = [{}]\n\n", list(&sc.output.locations)));
+    for v in &ev.vehicles {
+        let t: Vec<f64> = v.t.iter().map(|t| t - t0).collect();
+        s.push_str(&format!(
+            "[[vehicle]]\nmodel = \"{}\"\nlane = {}\nlateral_position = {:?}\ngvw_factor = {:?}\n\
+             trajectory = {{ t_s = [{}], x_m = [{}] }}\n\n",
+            ctx.types[v.class].name,
+            v.lane,
+            ctx.lanes[v.lane],
+            v.gvw_factor,
+            list(&t),
+            list(&v.x)
+        ));
+    }
+    Ok(s)
+}

@@ -29,6 +29,8 @@ struct Track {
     y: f64,
     coef: Vec<f64>,
     max: Vec<f64>,
+    /// Per element, each output's largest value over it: `emax[elem * outputs + output]`.
+    emax: Vec<f64>,
 }
 
 impl StaticLines {
@@ -119,17 +121,15 @@ impl StaticLines {
                 coef[base + 3 * no + k] = (f3 - 3.0 * f2 + 3.0 * f1 - f0) / 6.0;
             }
         }
-        let max = (0..no)
-            .map(|k| {
-                (0..ne)
-                    .map(|e| {
-                        let c = |t: usize| coef[(e * 4 + t) * no + k];
-                        cubic_max(c(0), c(1), c(2), c(3))
-                    })
-                    .fold(0.0, f64::max)
-            })
-            .collect();
-        self.tracks.push(Track { y, coef, max });
+        let mut emax = vec![0.0; ne * no];
+        for e in 0..ne {
+            for k in 0..no {
+                let c = |t: usize| coef[(e * 4 + t) * no + k];
+                emax[e * no + k] = cubic_max(c(0), c(1), c(2), c(3));
+            }
+        }
+        let max = (0..no).map(|k| (0..ne).map(|e| emax[e * no + k]).fold(0.0, f64::max)).collect();
+        self.tracks.push(Track { y, coef, max, emax });
         self.tracks.len() - 1
     }
 
@@ -157,6 +157,49 @@ impl StaticLines {
         let (a2, a3) = rest.split_at(no);
         for k in 0..no {
             out[k] += load * (a0[k] + s * (a1[k] + s1 * (a2[k] + s2 * a3[k])));
+        }
+    }
+
+    /// For a wheel of `load` N sweeping `[x0, x1]` (m) on `track`: add to `bound[k]`, for each
+    /// output `k` of `outputs`, `load` times the largest value of its line over the elements the
+    /// sweep touches (never below 0: off the span nothing).
+    pub fn add_bound(
+        &self,
+        track: usize,
+        x0: f64,
+        x1: f64,
+        load: f64,
+        outputs: &[usize],
+        bound: &mut [f64],
+    ) {
+        let (lo, hi) = (x0.max(0.0), x1.min(self.span));
+        if lo >= hi || lo.is_nan() || hi.is_nan() {
+            return;
+        }
+        let (e0, e1) = (self.element(lo), self.element(hi));
+        let no = self.outputs;
+        let em = &self.tracks[track].emax;
+        for &k in outputs {
+            let m = (e0..=e1).map(|e| em[e * no + k]).fold(0.0, f64::max);
+            bound[k] += load * m;
+        }
+    }
+
+    /// [`StaticLines::add`] for the outputs `outputs` alone.
+    #[inline]
+    pub fn add_some(&self, track: usize, x: f64, load: f64, outputs: &[usize], out: &mut [f64]) {
+        if !(x > 0.0 && x < self.span) {
+            return;
+        }
+        let e = self.element(x);
+        let (x0, h) = self.elements[e];
+        let no = self.outputs;
+        let s = 3.0 * ((x - x0) / h).clamp(0.0, 1.0);
+        let (s1, s2) = (s - 1.0, s - 2.0);
+        let c = &self.tracks[track].coef[e * 4 * no..(e + 1) * 4 * no];
+        for &k in outputs {
+            let (a0, a1, a2, a3) = (c[k], c[no + k], c[2 * no + k], c[3 * no + k]);
+            out[k] += load * (a0 + s * (a1 + s1 * (a2 + s2 * a3)));
         }
     }
 

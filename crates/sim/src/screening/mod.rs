@@ -99,6 +99,9 @@ pub struct Peak {
     pub gvw: f64,
 }
 
+/// Samples bounded together before they are evaluated (see [`screen_day`]).
+const SAMPLES_PER_BLOCK: usize = 6;
+
 const NO_PEAK: Peak = Peak { value: f64::NEG_INFINITY, t: f64::NAN, vehicles: 0, gvw: 0.0 };
 
 /// A kept event.
@@ -151,6 +154,8 @@ pub struct DayScreen {
     pub occupied: u64,
     /// Intervals evaluated.
     pub evaluated: u64,
+    /// Instants at which the effects were evaluated.
+    pub samples: u64,
     /// Most vehicles waiting at the entry.
     pub max_queue: usize,
 }
@@ -332,19 +337,45 @@ impl Screener {
         self.lines.outputs()
     }
 
-    /// m (per N, summed): the static effect at every output of the wheels of a vehicle of
-    /// `class` in `lane` with its front axle at `x_front`, scaled by `factor`, added to `out`.
+    /// Add to `bound` (outputs `live`) the bound of a vehicle of `class` in `lane` whose front
+    /// axle sweeps `[x0, x1]` m, its loads scaled by `factor`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_sweep_bound(
+        &self,
+        class: usize,
+        lane: usize,
+        x0: f64,
+        x1: f64,
+        factor: f64,
+        live: &[usize],
+        bound: &mut [f64],
+    ) {
+        let ty = &self.types[class];
+        for (w, &track) in ty.wheels.iter().zip(&self.wheel_tracks[class][lane]) {
+            self.lines.add_bound(track, x0 - w.0, x1 - w.0, factor * w.2, live, bound);
+        }
+    }
+
+    /// m: the static effect at the outputs `live` of the wheels of a vehicle of `class` in
+    /// `lane` with its front axle at `x_front` m, its loads scaled by `factor`, added to `out`.
     pub fn add_vehicle(
         &self,
         class: usize,
         lane: usize,
         x_front: f64,
         factor: f64,
+        live: &[usize],
         out: &mut [f64],
     ) {
         let ty = &self.types[class];
+        let all = live.len() == out.len();
+        debug_assert!(live.len() <= out.len());
         for (w, &track) in ty.wheels.iter().zip(&self.wheel_tracks[class][lane]) {
-            self.lines.add(track, x_front - w.0, factor * w.2, out);
+            if all {
+                self.lines.add(track, x_front - w.0, factor * w.2, out);
+            } else {
+                self.lines.add_some(track, x_front - w.0, factor * w.2, live, out);
+            }
         }
     }
 }
@@ -392,7 +423,18 @@ pub fn screen_day<R: Rng + ?Sized>(
     let mut out = vec![0.0; no];
     let mut ub = vec![0.0; no];
     let mut on_deck: Vec<usize> = Vec::new();
+    let mut live: Vec<usize> = Vec::with_capacity(no);
+    let mut sub = vec![0.0; no];
+    let mut thr = vec![f64::NEG_INFINITY; no];
+    let mut block_live = true;
+    let mut groups_of: Vec<Vec<usize>> = vec![Vec::new(); no];
+    for (g, group) in opts.groups.iter().enumerate() {
+        for &o in group {
+            groups_of[o].push(g);
+        }
+    }
     let (mut crossings, mut events, mut occupied, mut evaluated, mut max_queue) = (0, 0, 0, 0, 0);
+    let mut samples = 0;
     let ts4 = [-3.0 * dt, -2.0 * dt, -dt, 0.0];
     let mut k: u64 = 0;
     loop {
@@ -400,43 +442,43 @@ pub fn screen_day<R: Rng + ?Sized>(
         k += 1;
         max_queue = max_queue.max(road.queued());
         // Follow the road's vehicles (both lists by increasing id).
+        // Follow the road's vehicles in place: both lists by increasing id; vehicles leave
+        // from anywhere, enter at the end.
         let vs = road.vehicles();
-        let mut next = Vec::with_capacity(vs.len());
-        let mut old = std::mem::take(&mut tracked).into_iter().peekable();
-        let gone = |o: Tracked, open: &mut Option<Open>| {
-            // A vehicle of the open event that leaves the road keeps its place in it.
-            if let Some(ev) = open.as_mut()
-                && ev.members.contains(&o.id)
-            {
-                ev.departed.push(event_vehicle(&o));
-            }
-        };
+        let (mut w, mut r) = (0, 0);
+        let n_old = tracked.len();
         for v in vs {
-            while let Some(o) = old.next_if(|o| o.id < v.id) {
-                gone(o, &mut open);
+            while r < n_old && tracked[r].id < v.id {
+                r += 1;
             }
             let ty = &types[v.class];
             let x = road.front_x(v.front) - ty.front_overhang;
-            let mut tr = match old.next_if(|o| o.id == v.id) {
-                Some(o) => o,
-                None => {
-                    let f = match &opts.gvw {
-                        Some(g) => g.draw(fleet),
-                        None => 1.0,
-                    };
-                    Tracked {
-                        id: v.id,
-                        class: v.class,
-                        f,
-                        xs: [x; 4],
-                        known: 0,
-                        lane: v.lane,
-                        t: Vec::new(),
-                        x: Vec::new(),
-                        deck_lane: None,
-                    }
+            if r < n_old && tracked[r].id == v.id {
+                if w != r {
+                    tracked.swap(w, r);
                 }
-            };
+                r += 1;
+            } else {
+                let f = match &opts.gvw {
+                    Some(g) => g.draw(fleet),
+                    None => 1.0,
+                };
+                tracked.push(Tracked {
+                    id: v.id,
+                    class: v.class,
+                    f,
+                    xs: [x; 4],
+                    known: 0,
+                    lane: v.lane,
+                    t: Vec::new(),
+                    x: Vec::new(),
+                    deck_lane: None,
+                });
+                let last = tracked.len() - 1;
+                tracked.swap(w, last);
+            }
+            let tr = &mut tracked[w];
+            w += 1;
             tr.xs = [tr.xs[1], tr.xs[2], tr.xs[3], x];
             tr.known = (tr.known + 1).min(4);
             tr.lane = v.lane;
@@ -445,12 +487,15 @@ pub fn screen_day<R: Rng + ?Sized>(
                 tr.t.push((k as f64 - warm as f64) * dt);
                 tr.x.push(x);
             }
-            next.push(tr);
         }
-        for o in old {
-            gone(o, &mut open);
+        // Those past `w` have left the road; a vehicle of the open event keeps its place in it.
+        for o in tracked.drain(w..) {
+            if let Some(ev) = open.as_mut()
+                && ev.members.contains(&o.id)
+            {
+                ev.departed.push(event_vehicle(&o));
+            }
         }
-        tracked = next;
         if k < 3 {
             continue;
         }
@@ -479,6 +524,15 @@ pub fn screen_day<R: Rng + ?Sized>(
                 events += 1;
                 let ev = ScreenEvent { start: ev.start, end: ev.end, peaks: ev.peaks, vehicles };
                 bests.offer(ev, &opts.groups, opts.top);
+                // What an interval must beat at each output: the day's best there, or the
+                // entry to a top list the output belongs to, whichever is lower.
+                for o in 0..no {
+                    let g = groups_of[o]
+                        .iter()
+                        .map(|&g| bests.threshold_group(g, &opts.groups[g], opts.top))
+                        .fold(f64::INFINITY, f64::min);
+                    thr[o] = bests.threshold_output(o).min(g);
+                }
             }
             prev_clear = true;
             recent.fill(RECENT0);
@@ -530,23 +584,57 @@ pub fn screen_day<R: Rng + ?Sized>(
                 *u += tr.f * b;
             }
         }
-        let can_rank = !opts.prune
-            || (0..no).any(|o| ub[o] > bests.threshold_output(o).max(ev.peaks[o].value))
-            || opts.groups.iter().enumerate().any(|(g, group)| {
-                let s = group.iter().map(|&o| ub[o]).fold(f64::NEG_INFINITY, f64::max);
-                s > bests.threshold_group(g, group, opts.top)
-            });
-        if !can_rank {
-            recent.fill(RECENT0);
+        // The outputs this interval can still matter for: their bound beats the event's own
+        // peak there and the day's best, or the threshold of a group they belong to.
+        live.clear();
+        for o in 0..no {
+            let keep = !opts.prune || (ub[o] > ev.peaks[o].value && ub[o] > thr[o]);
+            if keep {
+                live.push(o);
+            } else {
+                recent[o] = RECENT0;
+            }
+        }
+        if live.is_empty() {
             continue;
         }
         evaluated += 1;
         let travel =
             on_deck.iter().map(|&i| tracked[i].xs[2] - tracked[i].xs[1]).fold(0.0, f64::max);
         let m = ((travel / opts.dx).ceil() as usize).max(1);
+        // Blocks of samples, each bounded by the elements its wheels sweep: only blocks whose
+        // bound can still rank are sampled.
+        let block = SAMPLES_PER_BLOCK.min(m);
         for s in 0..m {
+            if opts.prune && s % block == 0 {
+                let s1 = (s + block).min(m);
+                let (tau0, tau1) =
+                    (-2.0 * dt + dt * s as f64 / m as f64, -2.0 * dt + dt * s1 as f64 / m as f64);
+                for &o in &live {
+                    sub[o] = 0.0;
+                }
+                for &i in &on_deck {
+                    let tr = &tracked[i];
+                    let x0 = monotone(&ts4, &tr.xs, tau0).0;
+                    let x1 = monotone(&ts4, &tr.xs, tau1).0;
+                    let lane = tr.deck_lane.unwrap_or(tr.lane).min(c.lanes - 1);
+                    screener.add_sweep_bound(tr.class, lane, x0, x1, tr.f, &live, &mut sub);
+                }
+                block_live = live.iter().any(|&o| sub[o] > ev.peaks[o].value && sub[o] > thr[o]);
+                if !block_live {
+                    for &o in &live {
+                        recent[o] = RECENT0;
+                    }
+                }
+            }
+            if opts.prune && !block_live {
+                continue;
+            }
             let tau = -2.0 * dt + dt * s as f64 / m as f64;
-            out.fill(0.0);
+            samples += 1;
+            for &o in &live {
+                out[o] = 0.0;
+            }
             let (mut n_on, mut gvw_on) = (0, 0.0);
             for &i in &on_deck {
                 let tr = &tracked[i];
@@ -557,10 +645,10 @@ pub fn screen_day<R: Rng + ?Sized>(
                     gvw_on += tr.f * ty.gvw();
                 }
                 let lane = tr.deck_lane.unwrap_or(tr.lane).min(c.lanes - 1);
-                screener.add_vehicle(tr.class, lane, xf, tr.f, &mut out);
+                screener.add_vehicle(tr.class, lane, xf, tr.f, &live, &mut out);
             }
             let t = ta + dt * s as f64 / m as f64;
-            for o in 0..no {
+            for &o in &live {
                 let r = &mut recent[o];
                 let v = out[o];
                 let p = &mut ev.peaks[o];
@@ -607,6 +695,7 @@ pub fn screen_day<R: Rng + ?Sized>(
         top: bests.top.iter().map(|l| l.iter().map(|&i| map[i]).collect()).collect(),
         occupied,
         evaluated,
+        samples,
         max_queue,
     })
 }
@@ -620,7 +709,7 @@ fn vertex(a: (f64, f64), b: (f64, f64), c: (f64, f64)) -> Option<(f64, f64)> {
     }
     let (s0, s2) = ((a.1 - b.1) / d0, (c.1 - b.1) / d2);
     let curv = (s2 - s0) / (d2 - d0);
-    if !(curv < 0.0) {
+    if curv >= 0.0 || curv.is_nan() {
         return None;
     }
     let slope = s2 - curv * d2;

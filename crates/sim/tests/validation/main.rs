@@ -6,6 +6,7 @@ mod dense;
 mod grillage;
 mod grillage_roll;
 mod roughness;
+mod screening;
 mod traffic;
 mod vehicles;
 mod wim;
