@@ -50,7 +50,7 @@ fn rerun_one_event(bencher: divan::Bencher) {
     let setup = ScreenSetup::new(&ctx).unwrap();
     let ds = setup.screen(&ctx, 0).unwrap();
     let k = reruns(&ds)[0];
-    bencher.bench_local(|| black_box(rerun_event(&ctx, "B", 0, 0, &ds.kept[k]).unwrap()));
+    bencher.bench_local(|| black_box(rerun_event(&ctx, "B", 0, &ds.kept[k]).unwrap()));
 }
 
 /// Counts of one day (printed once): occupied and evaluated intervals.

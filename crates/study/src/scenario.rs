@@ -281,10 +281,10 @@ impl Scenario {
             return Err(bad("fit.return_periods_years", "needs at least one return period"));
         }
         for (i, &r) in self.fit.return_periods_years.iter().enumerate() {
-            if !(r.is_finite() && r > 0.0) {
+            if !(r.is_finite() && r > 1.0) {
                 return Err(bad(
                     &format!("fit.return_periods_years[{i}]"),
-                    format!("{r} years is not a positive return period"),
+                    format!("{r} years: a return period must exceed 1 year"),
                 ));
             }
         }

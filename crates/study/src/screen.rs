@@ -291,7 +291,7 @@ pub fn run_day(
     for class in &ctx.scenario.study.classes {
         let mut per_event = Vec::with_capacity(events.len());
         for (e, &k) in events.iter().enumerate() {
-            per_event.push(rerun_event(ctx, class, day, e, &ds.kept[k])?);
+            per_event.push(rerun_event(ctx, class, day, &ds.kept[k])?);
         }
         for (o, &(fraction, girder)) in setup.outputs.iter().enumerate() {
             let mut order: Vec<usize> = (0..events.len()).collect();
@@ -350,14 +350,13 @@ pub fn event_vehicles(
     Ok(out)
 }
 
-/// Re-run event `ev` (the `e`-th re-run of day `day`) on roughness class `class`: from when its
+/// Re-run event `ev` of day `day` on roughness class `class` (its road drawn from its ordinal): from when its
 /// first vehicle reaches the approach until its last has left the deck, plus the tail of free
 /// vibration a sample has.
 pub fn rerun_event(
     ctx: &StudyContext,
     class: &str,
     day: usize,
-    e: usize,
     ev: &ScreenEvent,
 ) -> Result<Vec<DafMeasures>, StudyError> {
     let sc = &ctx.scenario;
@@ -368,7 +367,7 @@ pub fn rerun_event(
         last_exit(&vehicles, ctx.span(), ev.end - t0) + sc.simulation.tail_periods / ctx.f1_hz;
     let road: Box<dyn Road> = match ctx.generator(class) {
         None => Box::new(SmoothRoad),
-        Some(g) => Box::new(g.sample(&mut event_rng(sc.study.seed, class, day, e))),
+        Some(g) => Box::new(g.sample(&mut event_rng(sc.study.seed, class, day, ev.ordinal))),
     };
     let opts = SolverOptions { duration: end, ..ctx.solver };
     let mut solver = CoupledSolver::new(ctx.bridge.as_ref(), &opts, &sc.output.locations)?;

@@ -57,7 +57,8 @@ pub fn day_rng(master: u64, day: usize, component: Component) -> ChaCha8Rng {
     rng
 }
 
-/// The road of the `event`-th re-run event of day `day` on roughness class `class`.
+/// The road of event number `event` of day `day` (its ordinal among the day's events) on
+/// roughness class `class`.
 pub fn event_rng(master: u64, class: &str, day: usize, event: usize) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(master);
     rng.set_stream(key64(&format!("daf/event/{class}/{day}/{event}/roughness")));

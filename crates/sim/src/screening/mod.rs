@@ -111,6 +111,9 @@ pub struct ScreenEvent {
     pub start: f64,
     /// s: the end of the last such interval.
     pub end: f64,
+    /// Its number among all the day's events (0-based, kept or not): an identity that does
+    /// not depend on how many events are kept, so that its re-run's road does not either.
+    pub ordinal: usize,
     /// Per output.
     pub peaks: Vec<Peak>,
     /// Its vehicles, by id.
@@ -521,8 +524,14 @@ pub fn screen_day<R: Rng + ?Sized>(
                     .chain(ev.departed)
                     .collect();
                 vehicles.sort_by_key(|v| v.id);
+                let ev = ScreenEvent {
+                    start: ev.start,
+                    end: ev.end,
+                    ordinal: events as usize,
+                    peaks: ev.peaks,
+                    vehicles,
+                };
                 events += 1;
-                let ev = ScreenEvent { start: ev.start, end: ev.end, peaks: ev.peaks, vehicles };
                 bests.offer(ev, &opts.groups, opts.top);
                 // What an interval must beat at each output: the day's best there, or the
                 // entry to a top list the output belongs to, whichever is lower.
