@@ -117,12 +117,14 @@ struct GevOut {
     formula: &'static str,
 }
 
-fn check(name: &str, v: f64, positive: bool) -> Result<()> {
-    daf_evt::EvtError::check_number(&format!("--{name}"), v, positive).map(|_| ()).map_err(|e| {
+fn check(param: daf_evt::Param, v: f64, positive: bool) -> Result<()> {
+    use daf_evt::Names;
+    let flags = crate::cmd_fit::Flags;
+    daf_evt::EvtError::check_number(param, v, positive).map(|_| ()).map_err(|e| {
         // One shape for every error: `--flag value: what is wrong`.
         match e {
             daf_evt::EvtError::InvalidParameter { reason, .. } => {
-                bad_input(format!("--{name} {v}: {reason}"))
+                bad_input(format!("{} {v}: {}", flags.name(param), reason.render(&flags)))
             }
             other => bad_input(other.to_string()),
         }
@@ -142,10 +144,10 @@ pub fn run(command: Command) -> Result<()> {
 }
 
 fn gpd(a: GpdArgs) -> Result<()> {
-    check("threshold", a.threshold, false)?;
-    check("sigma", a.sigma, true)?;
-    check("xi", a.xi, false)?;
-    check("rate", a.rate, true)?;
+    check(daf_evt::Param::Threshold, a.threshold, false)?;
+    check(daf_evt::Param::Sigma, a.sigma, true)?;
+    check(daf_evt::Param::Xi, a.xi, false)?;
+    check(daf_evt::Param::Rate, a.rate, true)?;
     if a.rate > 1.0 {
         return Err(bad_input(format!(
             "--rate {}: a fraction of observations must be ≤ 1",
@@ -221,9 +223,9 @@ fn gpd(a: GpdArgs) -> Result<()> {
 }
 
 fn gev(a: GevArgs) -> Result<()> {
-    check("mu", a.mu, false)?;
-    check("sigma", a.sigma, true)?;
-    check("xi", a.xi, false)?;
+    check(daf_evt::Param::Mu, a.mu, false)?;
+    check(daf_evt::Param::Sigma, a.sigma, true)?;
+    check(daf_evt::Param::Xi, a.xi, false)?;
     check_period_values(&a.periods).map_err(|e| bad_input(e.to_string()))?;
     let g = GevParams { mu: a.mu, sigma: a.sigma, xi: a.xi };
     let out = GevOut {

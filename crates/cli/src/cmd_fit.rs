@@ -2,15 +2,15 @@
 //! optionally time-indexed and declustered (docs/evt.md).
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use daf_evt::time::{Duration, TimeKind, TimeUnit, YEAR_S};
 use daf_evt::{
-    BmFit, BmOptions, EvtError, GevPriorSpec, McmcOptions, PotFit, PotOptions, PriorSpec,
-    RunLength, ThresholdSpec,
+    BmFit, BmOptions, EvtError, GevPriorSpec, McmcOptions, Names, Param, PotFit, PotOptions,
+    PriorSpec, RunLength, ThresholdSpec,
 };
+use daf_study::csv_io::{Num, csv_text, csv_writer, opt as opt_num};
 
 use crate::exit::bad_input;
 use crate::input::{read_column, read_timed};
@@ -117,10 +117,21 @@ pub struct Args {
     pub force: bool,
 }
 
+/// The engine's parameters named as `daf fit`'s flags (`Param::BurnIn` → `--burn-in`).
+pub struct Flags;
+
+impl Names for Flags {
+    fn name(&self, p: Param) -> String {
+        format!("--{}", p.name().replace('_', "-"))
+    }
+}
+
 /// An engine error about an option, as `--option: what is wrong`.
 fn option_error(e: EvtError) -> anyhow::Error {
     match e {
-        EvtError::InvalidParameter { name, reason } => bad_input(format!("--{name}: {reason}")),
+        EvtError::InvalidParameter { param, reason } => {
+            bad_input(format!("{}: {}", Flags.name(param), reason.render(&Flags)))
+        }
         e => bad_input(e.to_string()),
     }
 }
@@ -159,7 +170,7 @@ fn plan(a: &Args) -> Result<Plan> {
         )));
     }
     if a.prior == "mle" {
-        EvtError::check_number("prior-scale", a.prior_scale, true).map_err(option_error)?;
+        EvtError::check_number(Param::PriorScale, a.prior_scale, true).map_err(option_error)?;
     }
     let timed = a.time_column.is_some();
     let time_unit = match &a.time_unit {
@@ -175,7 +186,7 @@ fn plan(a: &Args) -> Result<Plan> {
                 "--per-period: not with --time-column (periods are then years)".to_string(),
             ));
         }
-        EvtError::check_number("per-period", m, true).map_err(option_error)?;
+        EvtError::check_number(Param::PerPeriod, m, true).map_err(option_error)?;
     }
     let need = |v: Option<f64>, name: &str| {
         v.ok_or_else(|| bad_input(format!("--prior normal needs --{name}")))
@@ -206,7 +217,7 @@ fn plan(a: &Args) -> Result<Plan> {
             (Some(n), None) => BlockRule::Count(n as usize),
             (None, Some(d)) => {
                 refuse(!timed, "--block", "a duration needs --time-column (or use --block-size)")?;
-                BlockRule::Time(Duration::parse(d, "block").map_err(option_error)?)
+                BlockRule::Time(Duration::parse(d, Param::Block).map_err(option_error)?)
             }
         };
         let prior = match a.prior.as_str() {
@@ -241,11 +252,14 @@ fn plan(a: &Args) -> Result<Plan> {
         opts.validate().map_err(option_error)?;
         daf_evt::bm::check_bm_periods(&opts.periods, opts.per_period).map_err(option_error)?;
         if let GevPriorSpec::Normal { mu, sigma, xi } = prior {
-            for (name, [m, sd]) in [("mu", mu), ("sigma", sigma), ("xi", xi)] {
-                EvtError::check_number(&format!("prior-{name}-mean"), m, false)
-                    .map_err(option_error)?;
-                EvtError::check_number(&format!("prior-{name}-sd"), sd, true)
-                    .map_err(option_error)?;
+            let params = [
+                (Param::PriorMuMean, Param::PriorMuSd),
+                (Param::PriorSigmaMean, Param::PriorSigmaSd),
+                (Param::PriorXiMean, Param::PriorXiSd),
+            ];
+            for ((pm, psd), [m, sd]) in params.into_iter().zip([mu, sigma, xi]) {
+                EvtError::check_number(pm, m, false).map_err(option_error)?;
+                EvtError::check_number(psd, sd, true).map_err(option_error)?;
             }
         }
         return Ok(Plan { method: Method::Bm(opts, rule), time_unit });
@@ -277,10 +291,10 @@ fn plan(a: &Args) -> Result<Plan> {
     };
     if let PriorSpec::Normal { sigma_mean, sigma_sd, xi_mean, xi_sd } = prior {
         let check = EvtError::check_number;
-        check("prior-sigma-mean", sigma_mean, false).map_err(option_error)?;
-        check("prior-sigma-sd", sigma_sd, true).map_err(option_error)?;
-        check("prior-xi-mean", xi_mean, false).map_err(option_error)?;
-        check("prior-xi-sd", xi_sd, true).map_err(option_error)?;
+        check(Param::PriorSigmaMean, sigma_mean, false).map_err(option_error)?;
+        check(Param::PriorSigmaSd, sigma_sd, true).map_err(option_error)?;
+        check(Param::PriorXiMean, xi_mean, false).map_err(option_error)?;
+        check(Param::PriorXiSd, xi_sd, true).map_err(option_error)?;
     }
     daf_evt::check_period_values(&a.periods).map_err(option_error)?;
     let decluster = match &a.decluster {
@@ -313,7 +327,7 @@ fn parse_run(r: &str, timed: bool) -> Result<RunLength> {
         }
         return Ok(RunLength::Observations(v as usize));
     }
-    let d = Duration::parse(t, "decluster").map_err(option_error)?;
+    let d = Duration::parse(t, Param::Decluster).map_err(option_error)?;
     if !timed {
         return Err(bad_input(format!(
             "--decluster {t}: a duration needs --time-column (or give a number of observations)"
@@ -515,8 +529,8 @@ fn run_bm(
     };
     let mut fit = daf_evt::fit_bm(&blocks, opts).map_err(|e| match e {
         // Too few blocks is about the block option the user gave.
-        EvtError::InvalidParameter { name, reason } if name == "blocks" => {
-            bad_input(format!("--{flag}: {reason}"))
+        EvtError::InvalidParameter { param: Param::Blocks, reason } => {
+            bad_input(format!("--{flag}: {}", reason.render(&Flags)))
         }
         EvtError::InvalidParameter { .. } => option_error(e),
         e => anyhow::Error::new(e).context("fit"),
@@ -687,84 +701,103 @@ fn table(f: &PotFit, var: &str) -> String {
 }
 
 fn write_chains(f: &PotFit, path: &std::path::Path, burn_in: usize, thin: usize) -> Result<()> {
-    let mut w = AtomicFile::create(path)?;
+    let mut file = AtomicFile::create(path)?;
     let err = || format!("cannot write {}", path.display());
-    writeln!(w, "chain,iteration,sigma,xi").with_context(err)?;
+    let mut w = csv_writer(&mut file, &["chain", "iteration", "sigma", "xi"]).with_context(err)?;
     // `iteration` is the sampler's 1-based iteration number of the kept draw, burn-in included.
     for (c, ch) in f.chains.iter().enumerate() {
-        for (i, (s, k)) in ch.sigma.iter().zip(&ch.xi).enumerate() {
-            writeln!(w, "{},{},{},{}", c + 1, burn_in + i * thin + 1, s, k).with_context(err)?;
+        for (i, (&s, &k)) in ch.sigma.iter().zip(&ch.xi).enumerate() {
+            w.serialize((c + 1, burn_in + i * thin + 1, Num(s), Num(k))).with_context(err)?;
         }
     }
-    w.finish()
+    w.flush().with_context(err)?;
+    drop(w);
+    file.finish()
 }
 
 fn mrl_csv(f: &PotFit) -> String {
-    let mut s = String::from("threshold,n_exceed,mean_excess,lo,hi\n");
-    for r in &f.mrl {
-        let _ = writeln!(s, "{},{},{},{},{}", r.threshold, r.n_exceed, r.mean_excess, r.lo, r.hi);
-    }
-    s
+    let rows = f
+        .mrl
+        .iter()
+        .map(|r| (Num(r.threshold), r.n_exceed, Num(r.mean_excess), Num(r.lo), Num(r.hi)));
+    csv_text(&["threshold", "n_exceed", "mean_excess", "lo", "hi"], rows)
 }
 
 fn stability_csv(f: &PotFit) -> String {
-    let mut s =
-        String::from("threshold,n_exceed,sigma_star,sigma_star_lo,sigma_star_hi,xi,xi_lo,xi_hi\n");
-    for r in &f.stability {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{}",
-            r.threshold,
+    let header = [
+        "threshold",
+        "n_exceed",
+        "sigma_star",
+        "sigma_star_lo",
+        "sigma_star_hi",
+        "xi",
+        "xi_lo",
+        "xi_hi",
+    ];
+    let rows = f.stability.iter().map(|r| {
+        (
+            Num(r.threshold),
             r.n_exceed,
-            r.sigma_star,
-            r.sigma_star_lo,
-            r.sigma_star_hi,
-            r.xi,
-            r.xi_lo,
-            r.xi_hi
-        );
-    }
-    s
+            Num(r.sigma_star),
+            Num(r.sigma_star_lo),
+            Num(r.sigma_star_hi),
+            Num(r.xi),
+            Num(r.xi_lo),
+            Num(r.xi_hi),
+        )
+    });
+    csv_text(&header, rows)
 }
 
 fn qq_csv(qq: &[daf_evt::QqPoint]) -> String {
-    let mut s = String::from("p,empirical,model,model_cdf\n");
-    for q in qq {
-        let _ = writeln!(s, "{},{},{},{}", q.p, q.empirical, q.model, q.model_cdf);
-    }
-    s
+    let rows = qq.iter().map(|q| (Num(q.p), Num(q.empirical), Num(q.model), Num(q.model_cdf)));
+    csv_text(&["p", "empirical", "model", "model_cdf"], rows)
 }
 
 fn levels_csv(f: &PotFit) -> String {
-    let o = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-    let mut s = String::from(
-        "period,m,expected_exceedances,mle,mle_lo,mle_hi,profile_lo,profile_hi,post_mean,post_q025,\
-         post_q50,post_q975,gev_mle,gev_post_mean,gev_post_q025,gev_post_q50,gev_post_q975\n",
-    );
-    for r in &f.return_levels {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.period,
-            r.m,
-            r.expected_exceedances,
-            r.mle,
-            r.mle_ci[0],
-            r.mle_ci[1],
-            o(r.mle_ci_profile[0]),
-            o(r.mle_ci_profile[1]),
-            r.posterior.mean,
-            r.posterior.q025,
-            r.posterior.q50,
-            r.posterior.q975,
-            r.gev.mle,
-            r.gev.posterior.mean,
-            r.gev.posterior.q025,
-            r.gev.posterior.q50,
-            r.gev.posterior.q975
-        );
-    }
-    s
+    let header = [
+        "period",
+        "m",
+        "expected_exceedances",
+        "mle",
+        "mle_lo",
+        "mle_hi",
+        "profile_lo",
+        "profile_hi",
+        "post_mean",
+        "post_q025",
+        "post_q50",
+        "post_q975",
+        "gev_mle",
+        "gev_post_mean",
+        "gev_post_q025",
+        "gev_post_q50",
+        "gev_post_q975",
+    ];
+    let rows = f.return_levels.iter().map(|r| {
+        let (p, g) = (&r.posterior, &r.gev.posterior);
+        [
+            Some(r.period),
+            Some(r.m),
+            Some(r.expected_exceedances),
+            Some(r.mle),
+            Some(r.mle_ci[0]),
+            Some(r.mle_ci[1]),
+            r.mle_ci_profile[0],
+            r.mle_ci_profile[1],
+            Some(p.mean),
+            Some(p.q025),
+            Some(p.q50),
+            Some(p.q975),
+            Some(r.gev.mle),
+            Some(g.mean),
+            Some(g.q025),
+            Some(g.q50),
+            Some(g.q975),
+        ]
+        .map(opt_num)
+    });
+    csv_text(&header, rows)
 }
 
 /// The readable report of a block-maxima fit.
@@ -901,48 +934,57 @@ fn bm_table(f: &BmFit, var: &str) -> String {
 }
 
 fn write_bm_chains(f: &BmFit, path: &Path, burn_in: usize, thin: usize) -> Result<()> {
-    let mut w = AtomicFile::create(path)?;
+    let mut file = AtomicFile::create(path)?;
     let err = || format!("cannot write {}", path.display());
-    writeln!(w, "chain,iteration,mu,sigma,xi").with_context(err)?;
+    let header = ["chain", "iteration", "mu", "sigma", "xi"];
+    let mut w = csv_writer(&mut file, &header).with_context(err)?;
     for (c, ch) in f.chains.iter().enumerate() {
         let [m, s, k] = &ch.draws;
         for i in 0..m.len() {
-            writeln!(w, "{},{},{},{},{}", c + 1, burn_in + i * thin + 1, m[i], s[i], k[i])
-                .with_context(err)?;
+            let row = (c + 1, burn_in + i * thin + 1, Num(m[i]), Num(s[i]), Num(k[i]));
+            w.serialize(row).with_context(err)?;
         }
     }
-    w.finish()
+    w.flush().with_context(err)?;
+    drop(w);
+    file.finish()
 }
 
 fn blocks_csv(f: &BmFit) -> String {
-    let mut s = String::from("block,count,maximum\n");
-    for b in &f.blocks {
-        let _ = writeln!(s, "{},{},{}", b.label, b.count, b.maximum);
-    }
-    s
+    let rows = f.blocks.iter().map(|b| (&b.label, b.count, Num(b.maximum)));
+    csv_text(&["block", "count", "maximum"], rows)
 }
 
 fn bm_levels_csv(f: &BmFit) -> String {
-    let o = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-    let mut s = String::from(
-        "period,blocks,mle,mle_lo,mle_hi,profile_lo,profile_hi,post_mean,post_q025,post_q50,post_q975\n",
-    );
-    for r in &f.return_levels {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{}",
-            r.period,
-            r.blocks,
-            r.mle,
-            r.mle_ci[0],
-            r.mle_ci[1],
-            o(r.mle_ci_profile[0]),
-            o(r.mle_ci_profile[1]),
-            r.posterior.mean,
-            r.posterior.q025,
-            r.posterior.q50,
-            r.posterior.q975
-        );
-    }
-    s
+    let header = [
+        "period",
+        "blocks",
+        "mle",
+        "mle_lo",
+        "mle_hi",
+        "profile_lo",
+        "profile_hi",
+        "post_mean",
+        "post_q025",
+        "post_q50",
+        "post_q975",
+    ];
+    let rows = f.return_levels.iter().map(|r| {
+        let p = &r.posterior;
+        [
+            Some(r.period),
+            Some(r.blocks),
+            Some(r.mle),
+            Some(r.mle_ci[0]),
+            Some(r.mle_ci[1]),
+            r.mle_ci_profile[0],
+            r.mle_ci_profile[1],
+            Some(p.mean),
+            Some(p.q025),
+            Some(p.q50),
+            Some(p.q975),
+        ]
+        .map(opt_num)
+    });
+    csv_text(&header, rows)
 }

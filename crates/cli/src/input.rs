@@ -19,28 +19,40 @@ pub fn read_column(path: &Path, column: Option<&str>) -> Result<Vec<f64>> {
         .map_err(|msg| bad_input(format!("--input {}: {msg}", path.display())))
 }
 
-/// Split one CSV line into trimmed fields (double quotes around a field are removed; the
-/// numeric data here never need embedded commas).
-fn fields(line: &str) -> Vec<&str> {
-    line.split(',').map(|f| f.trim().trim_matches('"').trim()).collect()
+/// The records of a CSV text with their 1-based line numbers, fields trimmed and unquoted by
+/// the `csv` crate (so a quoted field may hold a comma); whitespace-only records at the end are
+/// dropped. A UTF-8 byte-order mark (spreadsheet exports) is not part of the first field.
+fn records(text: &str) -> std::result::Result<Vec<(usize, Vec<String>)>, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let mut out = Vec::new();
+    for rec in rdr.records() {
+        let rec = rec.map_err(|e| match e.position() {
+            Some(p) => format!("line {}: {e}", p.line()),
+            None => e.to_string(),
+        })?;
+        let line = rec.position().map_or(out.len() + 1, |p| p.line() as usize);
+        out.push((line, rec.iter().map(str::to_string).collect::<Vec<_>>()));
+    }
+    while out.last().is_some_and(|(_, f)| f.iter().all(|v| v.is_empty())) {
+        out.pop();
+    }
+    Ok(out)
 }
 
 /// Parse `text` (see [`read_column`]); the error is a message naming line and column.
 pub fn parse_column(text: &str, column: Option<&str>) -> std::result::Result<Vec<f64>, String> {
-    // Lines with their 1-based numbers; blank lines at the very end are ignored.
-    // A UTF-8 byte-order mark (spreadsheet exports) is not part of the first field.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines: Vec<(usize, &str)> =
-        text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r'))).collect();
-    while lines.last().is_some_and(|(_, l)| l.trim().is_empty()) {
-        lines.pop();
-    }
+    let lines = records(text)?;
     if lines.is_empty() {
         return Err("the file is empty".into());
     }
     let (index, name, body) = match column {
         Some(col) => {
-            let header = fields(lines[0].1);
+            let header = &lines[0].1;
             let Some(i) = header.iter().position(|h| *h == col) else {
                 return Err(format!(
                     "--column {col}: no such column in the header (columns: {})",
@@ -50,7 +62,7 @@ pub fn parse_column(text: &str, column: Option<&str>) -> std::result::Result<Vec
             (i, col.to_string(), &lines[1..])
         }
         None => {
-            let first = fields(lines[0].1);
+            let first = &lines[0].1;
             if first.len() > 1 {
                 return Err(format!(
                     "line {}: {} columns; name one with --column (columns: {})",
@@ -65,8 +77,8 @@ pub fn parse_column(text: &str, column: Option<&str>) -> std::result::Result<Vec
         }
     };
     let mut out = Vec::with_capacity(body.len());
-    for &(lineno, line) in body {
-        let f = fields(line);
+    for (lineno, f) in body {
+        let lineno = *lineno;
         if column.is_none() && f.len() != 1 {
             return Err(format!(
                 "line {lineno}: {} fields in a one-column file; name a column with --column \
@@ -123,16 +135,11 @@ pub fn parse_timed(
     column: Option<&str>,
     time: &str,
 ) -> std::result::Result<TimedColumn, String> {
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut lines: Vec<(usize, &str)> =
-        text.lines().enumerate().map(|(i, l)| (i + 1, l.trim_end_matches('\r'))).collect();
-    while lines.last().is_some_and(|(_, l)| l.trim().is_empty()) {
-        lines.pop();
-    }
+    let lines = records(text)?;
     if lines.is_empty() {
         return Err("the file is empty".into());
     }
-    let header = fields(lines[0].1);
+    let header = &lines[0].1;
     let Some(ti) = header.iter().position(|h| *h == time) else {
         return Err(format!(
             "--time-column {time}: no such column in the header (columns: {})",
@@ -154,8 +161,8 @@ pub fn parse_timed(
     };
     let name = header[vi].to_string();
     let mut out = TimedColumn { values: vec![], times: vec![], lines: vec![], name: name.clone() };
-    for &(lineno, line) in &lines[1..] {
-        let f = fields(line);
+    for (lineno, f) in &lines[1..] {
+        let lineno = *lineno;
         let (Some(raw), Some(t)) = (f.get(vi), f.get(ti)) else {
             return Err(format!("line {lineno}: {} fields, fewer than the header's", f.len()));
         };
@@ -210,5 +217,13 @@ mod tests {
         assert_eq!(parse_column("\u{feff}x\n1.5\n", None).unwrap(), vec![1.5]);
         assert_eq!(parse_column("\u{feff}a,b\n1,2\n", Some("a")).unwrap(), vec![1.0]);
         assert_eq!(parse_column("\u{feff}1.5\n2\n", None).unwrap(), vec![1.5, 2.0]);
+    }
+
+    #[test]
+    fn quoted_fields_may_hold_commas() {
+        let text = "\"name, with comma\",\"daf\"\n\"a,b\",1.25\nc,\"1.5\"\n";
+        assert_eq!(parse_column(text, Some("daf")).unwrap(), vec![1.25, 1.5]);
+        let t = parse_timed("time,\"x, m\"\n2020-01-01,\"2\"\n", Some("x, m"), "time").unwrap();
+        assert_eq!((t.values, t.times, t.lines), (vec![2.0], vec!["2020-01-01".into()], vec![2]));
     }
 }

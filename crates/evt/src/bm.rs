@@ -17,14 +17,14 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::diagnostics::diagnose;
-use crate::error::EvtError;
+use crate::error::{EvtError, Param, Reason};
 use crate::gev::{self, return_period_l};
 use crate::gev_mle::{GevMle, MIN_BLOCKS, fit_gev_mle, profile_ci_return_level, return_level_se};
 use crate::gof::{self, GofTest, QqPoint};
 use crate::gpd::expm1_over;
 use crate::levels::check_period_values;
 use crate::mcmc::{ChainK, McmcOptions, sample_target};
-use crate::mle::XI_MIN;
+use crate::mle::{SeMethod, XI_MIN};
 use crate::pot::{Summary, diagnostic_warnings};
 use crate::special::normal_quantile;
 use crate::threshold::quantile_sorted;
@@ -52,11 +52,11 @@ pub struct Blocks {
 /// counted). Errors name the option: `block-size` 0 or larger than the data, non-finite data.
 pub fn block_maxima(data: &[f64], size: usize) -> Result<Blocks, EvtError> {
     if size == 0 {
-        return Err(EvtError::invalid("block-size", "must be at least 1"));
+        return Err(EvtError::invalid(Param::BlockSize, "must be at least 1"));
     }
     if size > data.len() {
         return Err(EvtError::invalid(
-            "block-size",
+            Param::BlockSize,
             format!("{size} is larger than the data ({} values)", data.len()),
         ));
     }
@@ -142,7 +142,7 @@ impl GevPrior {
         };
         match *spec {
             GevPriorSpec::MleInformed { scale } => {
-                check("prior-scale", scale, true)?;
+                check(Param::PriorScale, scale, true)?;
                 let se = [mle.se_mu, mle.se_sigma, mle.se_xi];
                 if !se.iter().all(|v| v.is_finite() && *v > 0.0) {
                     return Err(EvtError::NoConvergence {
@@ -156,14 +156,14 @@ impl GevPrior {
             GevPriorSpec::Normal { mu, sigma, xi } => Ok(normal(
                 "normal",
                 [
-                    check("prior-mu-mean", mu[0], false)?,
-                    check("prior-sigma-mean", sigma[0], false)?,
-                    check("prior-xi-mean", xi[0], false)?,
+                    check(Param::PriorMuMean, mu[0], false)?,
+                    check(Param::PriorSigmaMean, sigma[0], false)?,
+                    check(Param::PriorXiMean, xi[0], false)?,
                 ],
                 [
-                    check("prior-mu-sd", mu[1], true)?,
-                    check("prior-sigma-sd", sigma[1], true)?,
-                    check("prior-xi-sd", xi[1], true)?,
+                    check(Param::PriorMuSd, mu[1], true)?,
+                    check(Param::PriorSigmaSd, sigma[1], true)?,
+                    check(Param::PriorXiSd, xi[1], true)?,
                 ],
             )),
             GevPriorSpec::Flat => Ok(GevPrior {
@@ -351,16 +351,21 @@ pub fn gev_posterior(
     // (one likelihood per iteration); coordinate-wise updates when it is not available.
     let joint = crate::mcmc::cholesky(&mle.cov);
     let chains = sample_target(&target, mle.params(), se, fallback, joint, mcmc).map_err(|_| {
-        EvtError::invalid(
-            "prior",
-            format!(
-                "the posterior is zero at the MLE (μ = {}, σ = {}, ξ = {}) and at the prior \
-                 mean: the prior ({}) does not overlap the likelihood; check --prior-mu-mean, \
-                 --prior-mu-sd, --prior-sigma-mean, --prior-sigma-sd, --prior-xi-mean, \
-                 --prior-xi-sd, --prior-scale",
-                mle.mu, mle.sigma, mle.xi, prior.kind
-            ),
-        )
+        let text = format!(
+            "the posterior is zero at the MLE (μ = {}, σ = {}, ξ = {}) and at the prior mean: the \
+             prior ({}) does not overlap the likelihood; check ",
+            mle.mu, mle.sigma, mle.xi, prior.kind
+        );
+        let params = [
+            Param::PriorMuMean,
+            Param::PriorMuSd,
+            Param::PriorSigmaMean,
+            Param::PriorSigmaSd,
+            Param::PriorXiMean,
+            Param::PriorXiSd,
+            Param::PriorScale,
+        ];
+        EvtError::invalid(Param::Prior, Reason::listing(text, &params))
     })?;
     let refs = |k: usize| chains.iter().map(|c| c.draws[k].as_slice()).collect::<Vec<_>>();
     let all = |k: usize| chains.iter().flat_map(|c| c.draws[k].iter().cloned()).collect::<Vec<_>>();
@@ -485,17 +490,17 @@ fn levels_with(
 pub fn check_bm_periods(periods: &[f64], per_period: f64) -> Result<(), EvtError> {
     if !(per_period.is_finite() && per_period > 0.0) {
         return Err(EvtError::invalid(
-            "per-period",
+            Param::PerPeriod,
             format!("{per_period} is not a positive number"),
         ));
     }
     if periods.is_empty() {
-        return Err(EvtError::invalid("periods", "no period given"));
+        return Err(EvtError::invalid(Param::Periods, "no period given"));
     }
     for &t in periods {
         if !(t.is_finite() && t > 0.0 && t * per_period > 1.0) {
             return Err(EvtError::invalid(
-                "periods",
+                Param::Periods,
                 format!(
                     "{t} is not a period of more than one block ({per_period} block(s) per \
                      period)"
@@ -581,12 +586,12 @@ impl BmOptions {
         check_period_values_any(&self.periods)?;
         if !(self.per_period.is_finite() && self.per_period > 0.0) {
             return Err(EvtError::invalid(
-                "per-period",
+                Param::PerPeriod,
                 format!("{} is not a positive number", self.per_period),
             ));
         }
         if let GevPriorSpec::MleInformed { scale } = self.prior {
-            EvtError::check_number("prior-scale", scale, true)?;
+            EvtError::check_number(Param::PriorScale, scale, true)?;
         }
         Ok(())
     }
@@ -600,7 +605,7 @@ fn check_period_values_any(periods: &[f64]) -> Result<(), EvtError> {
     }
     for &t in periods {
         if !(t.is_finite() && t > 0.0) {
-            return Err(EvtError::invalid("periods", format!("{t} is not a positive number")));
+            return Err(EvtError::invalid(Param::Periods, format!("{t} is not a positive number")));
         }
     }
     Ok(())
@@ -692,7 +697,7 @@ pub fn fit_bm(blocks: &Blocks, opts: &BmOptions) -> Result<BmFit, EvtError> {
     let x = &blocks.maxima;
     if x.len() < MIN_BLOCKS {
         return Err(EvtError::invalid(
-            "blocks",
+            Param::Blocks,
             format!(
                 "{} blocks ({}); at least {MIN_BLOCKS} are needed (use smaller blocks)",
                 x.len(),
@@ -703,7 +708,7 @@ pub fn fit_bm(blocks: &Blocks, opts: &BmOptions) -> Result<BmFit, EvtError> {
     check_bm_periods(&opts.periods, opts.per_period)?;
     let mle = fit_gev_mle(x)?;
     let mut warnings = Vec::new();
-    if mle.se_method != "observed information" {
+    if mle.se_method != SeMethod::ObservedInformation {
         warnings.push(format!(
             "GEV MLE: standard errors {}; delta intervals are not available",
             mle.se_method

@@ -19,7 +19,7 @@
 
 use serde::Serialize;
 
-use crate::error::EvtError;
+use crate::error::{EvtError, Param, reason};
 
 /// The run length of the runs method.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,24 +75,28 @@ pub fn runs_decluster(
 ) -> Result<Clusters, EvtError> {
     let new_cluster: Box<dyn Fn(usize, usize) -> bool + '_> = match *run {
         RunLength::Observations(0) => {
-            return Err(EvtError::invalid("decluster", "run length 0; it must be at least 1"));
+            return Err(EvtError::invalid(Param::Decluster, "run length 0; it must be at least 1"));
         }
         RunLength::Observations(r) => Box::new(move |prev, i| i - prev > r),
         RunLength::Duration { seconds, ref label } => {
             if !(seconds > 0.0 && seconds.is_finite()) {
                 return Err(EvtError::invalid(
-                    "decluster",
+                    Param::Decluster,
                     format!("run length {label} is not a positive duration"),
                 ));
             }
             let Some(t) = times else {
                 return Err(EvtError::invalid(
-                    "decluster",
-                    format!("a duration ({label}) needs a time index (--time-column)"),
+                    Param::Decluster,
+                    reason!(
+                        format!("a duration ({label}) needs a time index ("),
+                        Param::TimeColumn,
+                        ")"
+                    ),
                 ));
             };
             if t.len() != series.len() {
-                return Err(EvtError::invalid("time-column", "not one time per value"));
+                return Err(EvtError::invalid(Param::TimeColumn, "not one time per value"));
             }
             Box::new(move |prev, i| t[i] - t[prev] > seconds)
         }

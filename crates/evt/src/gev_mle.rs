@@ -15,10 +15,10 @@
 
 use serde::Serialize;
 
-use crate::error::EvtError;
+use crate::error::{EvtError, Param};
 use crate::gev::{expm1_over_r, log_likelihood_r, return_period_l};
 use crate::jet::{Jet, Real};
-use crate::mle::{XI_MIN, bisect};
+use crate::mle::{SeMethod, XI_MIN, bisect};
 use crate::optim::{inverse_spd, maximize};
 use crate::special::{chi2_1_quantile, normal_quantile};
 
@@ -49,8 +49,8 @@ pub struct GevMle {
     /// 95 % profile-likelihood interval of `ξ` (`null` where the profile does not fall far
     /// enough within the searched range).
     pub xi_ci_profile: [Option<f64>; 2],
-    /// `observed information`, or why it is not available.
-    pub se_method: String,
+    /// The observed information, or [`SeMethod::NotAvailable`].
+    pub se_method: SeMethod,
     /// Number of block maxima.
     pub n: usize,
 }
@@ -76,7 +76,7 @@ fn ll_log_sigma(x: &[f64], p: &[f64; 3]) -> Option<Jet<3>> {
 fn standardise(x: &[f64]) -> Result<(f64, f64, Vec<f64>), EvtError> {
     if x.len() < MIN_BLOCKS {
         return Err(EvtError::invalid(
-            "blocks",
+            Param::Blocks,
             format!("{} block maxima; at least {MIN_BLOCKS} are needed", x.len()),
         ));
     }
@@ -88,7 +88,7 @@ fn standardise(x: &[f64]) -> Result<(f64, f64, Vec<f64>), EvtError> {
     let b = (x.iter().map(|v| (v - a) * (v - a)).sum::<f64>() / (n - 1.0)).sqrt();
     if !(b > 0.0 && b.is_finite()) {
         return Err(EvtError::invalid(
-            "blocks",
+            Param::Blocks,
             "all block maxima are equal (or their spread overflows): no GEV can be fitted",
         ));
     }
@@ -140,11 +140,8 @@ pub fn fit_gev_mle(x: &[f64]) -> Result<GevMle, EvtError> {
     }
     let z = normal_quantile(0.975);
     let (cov1, se_method) = match inverse_spd(info) {
-        Some(c) => (c, "observed information".to_string()),
-        None => (
-            [[f64::NAN; 3]; 3],
-            "not available: the observed information is not positive definite at the MLE".into(),
-        ),
+        Some(c) => (c, SeMethod::ObservedInformation),
+        None => ([[f64::NAN; 3]; 3], SeMethod::NotAvailable),
     };
     // Back to data units: μ = a + bμ₁, σ = bσ₁.
     let scale = [b, b, 1.0];
@@ -344,7 +341,7 @@ mod tests {
         assert!(j.g.iter().all(|g| g.abs() < 1e-6), "{:?}", j.g);
         let [lo, hi] = f.xi_ci_profile;
         assert!(lo.unwrap() < f.xi && f.xi < hi.unwrap());
-        assert_eq!(f.se_method, "observed information");
+        assert_eq!(f.se_method, SeMethod::ObservedInformation);
     }
 
     #[test]

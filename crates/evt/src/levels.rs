@@ -17,7 +17,7 @@
 
 use serde::Serialize;
 
-use crate::error::EvtError;
+use crate::error::{EvtError, Param, reason};
 use crate::gpd::expm1_over;
 
 /// The label of the POT form, as printed and written to JSON.
@@ -48,6 +48,37 @@ pub fn pot_return_level(u: f64, sigma: f64, xi: f64, m_lambda: f64) -> f64 {
     u + sigma * expm1_over(xi, m_lambda.ln())
 }
 
+/// The delta-method standard error of the POT return level for `m` observations,
+/// `Var x = ∇ᵀ V ∇` over `(λ_u, σ, ξ)` with `V = diag(rate_variance, cov(σ, ξ))` (Coles 2001,
+/// §4.3.3). `rate_variance = 0` holds `λ_u` fixed, as [`crate::ReturnLevel::mle_ci`] does;
+/// Coles uses `λ_u(1 − λ_u)/n`.
+pub fn pot_return_level_se(
+    sigma: f64,
+    xi: f64,
+    rate: f64,
+    rate_variance: f64,
+    cov: &[[f64; 2]; 2],
+    m: f64,
+) -> f64 {
+    let (s, lam) = (sigma, rate);
+    let l = (m * lam).ln();
+    let d_sigma = expm1_over(xi, l);
+    let d_xi = if (xi * l).abs() < 1e-6 {
+        // Series of d/dξ[(e^{ξl} − 1)/ξ] = l²/2 + ξl³/3 + …
+        s * l * l * (0.5 + xi * l / 3.0)
+    } else {
+        s * (xi * l * (xi * l).exp() - (xi * l).exp_m1()) / (xi * xi)
+    };
+    let d_lam = s * (xi * l).exp() / lam;
+    let var_lam = rate_variance.max(0.0);
+    let c = cov;
+    let v = d_lam * d_lam * var_lam
+        + d_sigma * d_sigma * c[0][0]
+        + 2.0 * d_sigma * d_xi * c[0][1]
+        + d_xi * d_xi * c[1][1];
+    v.max(0.0).sqrt()
+}
+
 /// The GEV of the maximum of `per_period` observations from the Poisson–GPD map.
 pub fn gev_from_gpd(u: f64, sigma: f64, xi: f64, rate: f64, per_period: f64) -> GevParams {
     let l = (per_period * rate).ln();
@@ -76,7 +107,7 @@ pub fn gev_upper_bound(g: &GevParams) -> Option<f64> {
 pub fn check_periods(periods: &[f64], per_period: f64, rate: f64) -> Result<(), EvtError> {
     if !(per_period.is_finite() && per_period > 0.0) {
         return Err(EvtError::invalid(
-            "per-period",
+            Param::PerPeriod,
             format!("{per_period} is not a positive number"),
         ));
     }
@@ -85,19 +116,26 @@ pub fn check_periods(periods: &[f64], per_period: f64, rate: f64) -> Result<(), 
         let ml = t * per_period * rate;
         if !ml.is_finite() {
             return Err(EvtError::invalid(
-                "periods",
-                format!(
-                    "period {t}: m·λ_u = {t}·{per_period}·{rate} overflows; lower the period or \
-                     --per-period"
+                Param::Periods,
+                reason!(
+                    format!(
+                        "period {t}: m·λ_u = {t}·{per_period}·{rate} overflows; lower the period \
+                         or "
+                    ),
+                    Param::PerPeriod
                 ),
             ));
         }
         if ml <= 1.0 {
             return Err(EvtError::invalid(
-                "periods",
-                format!(
-                    "period {t}: m·λ_u = {t}·{per_period}·{rate} = {ml} ≤ 1, the level would fall \
-                     below the threshold (raise the period or --per-period)"
+                Param::Periods,
+                reason!(
+                    format!(
+                        "period {t}: m·λ_u = {t}·{per_period}·{rate} = {ml} ≤ 1, the level would \
+                         fall below the threshold (raise the period or "
+                    ),
+                    Param::PerPeriod,
+                    ")"
                 ),
             ));
         }
@@ -109,11 +147,14 @@ pub fn check_periods(periods: &[f64], per_period: f64, rate: f64) -> Result<(), 
 /// number > 1.
 pub fn check_period_values(periods: &[f64]) -> Result<(), EvtError> {
     if periods.is_empty() {
-        return Err(EvtError::invalid("periods", "no period given"));
+        return Err(EvtError::invalid(Param::Periods, "no period given"));
     }
     for &t in periods {
         if !(t.is_finite() && t > 1.0) {
-            return Err(EvtError::invalid("periods", format!("{t} is not a finite number > 1")));
+            return Err(EvtError::invalid(
+                Param::Periods,
+                format!("{t} is not a finite number > 1"),
+            ));
         }
     }
     Ok(())

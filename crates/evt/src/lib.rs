@@ -32,18 +32,21 @@ pub use bm::{
 };
 pub use decluster::{DeclusterInfo, RunLength, extremal_index_intervals, runs_decluster};
 pub use diagnostics::{Diagnostics, diagnose};
-pub use error::EvtError;
+pub use error::{EvtError, Names, Param, Piece, PlainNames, Reason};
 pub use gev_mle::{GevMle, fit_gev_mle, fit_gev_point};
 pub use gof::{GofTest, QqPoint};
 pub use levels::{
     GEV_FORMULA, GEV_MAP_FORMULA, GevParams, POT_FORMULA, check_period_values, check_periods,
     gev_from_gpd, gev_return_level, gev_upper_bound, gpd_upper_bound, pot_return_level,
+    pot_return_level_se,
 };
 pub use mcmc::{Chain, McmcOptions};
-pub use mle::{GpdMle, fit_gpd_mle, profile_ci_return_level};
+pub use mle::{GpdMle, SeMethod, fit_gpd_mle, profile_ci_return_level};
 pub use pot::{
-    Formulas, GevLevel, Posterior, PotFit, PotOptions, ReturnLevel, Summary, UpperBound, fit_pot,
-    fit_pot_series, fit_pot_with_progress,
+    Formulas, GevLevel, MleReturnLevel, Posterior, PotData, PotFit, PotOptions, PotPosterior,
+    ReturnLevel, Summary, UpperBound, fit_pot, fit_pot_series, fit_pot_with_progress, mle_warnings,
+    pot_gof, pot_levels, pot_mle, pot_mle_levels, pot_posterior, pot_upper_bound, quantile_select,
+    select_threshold,
 };
 pub use prior::{Prior, PriorSpec};
 pub use threshold::{

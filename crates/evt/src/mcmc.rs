@@ -13,7 +13,7 @@ use rand::rngs::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 
-use crate::error::EvtError;
+use crate::error::{EvtError, Param, Reason, reason};
 use crate::gpd;
 use crate::prior::Prior;
 
@@ -48,42 +48,56 @@ impl McmcOptions {
     /// Check the settings; errors name the option.
     pub fn validate(&self) -> Result<(), EvtError> {
         if self.chains == 0 {
-            return Err(EvtError::invalid("chains", "must be at least 1"));
+            return Err(EvtError::invalid(Param::Chains, "must be at least 1"));
         }
         if self.thin == 0 {
-            return Err(EvtError::invalid("thin", "must be at least 1"));
+            return Err(EvtError::invalid(Param::Thin, "must be at least 1"));
         }
         if self.burn_in >= self.iterations {
             return Err(EvtError::invalid(
-                "burn-in",
-                format!("{} is not below --iterations {}", self.burn_in, self.iterations),
+                Param::BurnIn,
+                reason!(
+                    format!("{} is not below ", self.burn_in),
+                    Param::Iterations,
+                    format!(" {}", self.iterations)
+                ),
             ));
         }
         let kept = (self.iterations - self.burn_in) / self.thin;
         if kept.saturating_mul(self.chains) > MAX_KEPT_DRAWS {
             return Err(EvtError::invalid(
-                "iterations",
-                format!(
-                    "--chains {} × ((--iterations {} − --burn-in {}) / --thin {}) = {} kept draws; \
-                     at most {MAX_KEPT_DRAWS} fit in memory (raise --thin or lower --iterations \
-                     or --chains)",
-                    self.chains,
-                    self.iterations,
-                    self.burn_in,
-                    self.thin,
-                    (kept as u128) * (self.chains as u128)
+                Param::Iterations,
+                reason!(
+                    Param::Chains,
+                    format!(" {} × ((", self.chains),
+                    Param::Iterations,
+                    format!(" {} − ", self.iterations),
+                    Param::BurnIn,
+                    format!(" {}) / ", self.burn_in),
+                    Param::Thin,
+                    format!(
+                        " {}) = {} kept draws; at most {MAX_KEPT_DRAWS} fit in memory (raise ",
+                        self.thin,
+                        (kept as u128) * (self.chains as u128)
+                    ),
+                    Param::Thin,
+                    " or lower ",
+                    Param::Iterations,
+                    " or ",
+                    Param::Chains,
+                    ")"
                 ),
             ));
         }
         if self.chains > MAX_CHAINS {
             return Err(EvtError::invalid(
-                "chains",
+                Param::Chains,
                 format!("{} is more than {MAX_CHAINS}", self.chains),
             ));
         }
         if kept < 8 {
             return Err(EvtError::invalid(
-                "iterations",
+                Param::Iterations,
                 "fewer than 8 draws per chain would be kept after burn-in and thinning",
             ));
         }
@@ -164,19 +178,27 @@ pub fn sample(
     ];
     let chains = sample_target(&target, st, se, fallback, None, opts).map_err(|_| {
         EvtError::invalid(
-            "prior",
-            format!(
-                "the posterior is zero at the MLE (σ = {}, ξ = {}) and at the prior mean: the \
-                 prior ({}, σ ~ N({:?}, {:?}²), ξ ~ N({:?}, {:?}²)) does not overlap the \
-                 likelihood; check --prior-sigma-mean, --prior-sigma-sd, --prior-xi-mean, \
-                 --prior-xi-sd, --prior-scale",
-                start.sigma,
-                start.xi,
-                prior.kind,
-                prior.sigma_mean.unwrap_or(f64::NAN),
-                prior.sigma_sd.unwrap_or(f64::NAN),
-                prior.xi_mean.unwrap_or(f64::NAN),
-                prior.xi_sd.unwrap_or(f64::NAN)
+            Param::Prior,
+            Reason::listing(
+                format!(
+                    "the posterior is zero at the MLE (σ = {}, ξ = {}) and at the prior mean: \
+                     the prior ({}, σ ~ N({:?}, {:?}²), ξ ~ N({:?}, {:?}²)) does not overlap the \
+                     likelihood; check ",
+                    start.sigma,
+                    start.xi,
+                    prior.kind,
+                    prior.sigma_mean.unwrap_or(f64::NAN),
+                    prior.sigma_sd.unwrap_or(f64::NAN),
+                    prior.xi_mean.unwrap_or(f64::NAN),
+                    prior.xi_sd.unwrap_or(f64::NAN)
+                ),
+                &[
+                    Param::PriorSigmaMean,
+                    Param::PriorSigmaSd,
+                    Param::PriorXiMean,
+                    Param::PriorXiSd,
+                    Param::PriorScale,
+                ],
             ),
         )
     })?;
@@ -241,25 +263,7 @@ pub fn sample_target<const K: usize>(
         .collect()
 }
 
-/// The lower Cholesky factor of a covariance matrix; `None` unless it is positive definite.
-pub fn cholesky<const K: usize>(a: &[[f64; K]; K]) -> Option<[[f64; K]; K]> {
-    let mut l = [[0.0; K]; K];
-    for i in 0..K {
-        for j in 0..=i {
-            let s: f64 = (0..j).map(|k| l[i][k] * l[j][k]).sum();
-            if i == j {
-                let d = a[i][i] - s;
-                if !(d > 0.0 && d.is_finite()) {
-                    return None;
-                }
-                l[i][i] = d.sqrt();
-            } else {
-                l[i][j] = (a[i][j] - s) / l[j][j];
-            }
-        }
-    }
-    Some(l)
-}
+pub use daf_num::cholesky;
 
 fn run_chain<const K: usize>(
     log_post: &(dyn Fn(&[f64; K]) -> f64 + Sync),

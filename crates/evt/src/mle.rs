@@ -8,14 +8,50 @@
 //! exceedance nears `−σ/ξ`, and the same profile gives the likelihood intervals for `ξ`.
 //! Below `ξ = −1` the GPD likelihood is unbounded, so the search is restricted to `ξ > −1`.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-use crate::error::EvtError;
+use crate::error::{EvtError, Param};
 use crate::gpd;
 use crate::special::{chi2_1_quantile, normal_quantile};
 
 /// The lowest `ξ` searched: just above −1, where the likelihood becomes unbounded.
 pub const XI_MIN: f64 = -0.999;
+
+/// Where the standard errors of an MLE come from. Serialises as the words the JSON has always
+/// carried (`"observed information"`, …).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[non_exhaustive]
+pub enum SeMethod {
+    /// The inverse observed information (the regular case).
+    #[serde(rename = "observed information")]
+    ObservedInformation,
+    /// The GPD fallback when the information is not positive definite: `se_ξ` from the
+    /// profile interval's half-width, `se_σ` from the conditional information.
+    #[serde(rename = "fallback: profile interval of ξ")]
+    ProfileFallback,
+    /// No standard errors (GEV, information not positive definite).
+    #[serde(rename = "not available: the observed information is not positive definite at the MLE")]
+    NotAvailable,
+}
+
+impl SeMethod {
+    /// The words it serialises as.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SeMethod::ObservedInformation => "observed information",
+            SeMethod::ProfileFallback => "fallback: profile interval of ξ",
+            SeMethod::NotAvailable => {
+                "not available: the observed information is not positive definite at the MLE"
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for SeMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
 
 /// A GPD maximum-likelihood fit.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -40,9 +76,9 @@ pub struct GpdMle {
     /// 95 % profile-likelihood interval for `ξ` (bounds at −1 or `null` when the profile does not
     /// fall far enough inside the searched range).
     pub xi_ci_profile: [Option<f64>; 2],
-    /// Where the standard errors come from: `observed information`, or `fallback: profile
-    /// interval of ξ` when the information is not positive definite (see [`fit_gpd_mle`]).
-    pub se_method: String,
+    /// Where the standard errors come from: the observed information, or the profile fallback
+    /// when the information is not positive definite (see [`fit_gpd_mle`]).
+    pub se_method: SeMethod,
     /// Number of exceedances fitted.
     pub n: usize,
 }
@@ -165,7 +201,7 @@ pub(crate) fn bisect(f: &mut dyn FnMut(f64) -> f64, mut a: f64, mut b: f64, tol:
 fn check_and_scale(y: &[f64]) -> Result<f64, EvtError> {
     if y.len() < 3 {
         return Err(EvtError::invalid(
-            "exceedances",
+            Param::Exceedances,
             format!("{} values; at least 3 are needed", y.len()),
         ));
     }
@@ -279,7 +315,7 @@ pub(crate) fn fit_gpd_mle_with(y: &[f64], profile: bool) -> Result<GpdMle, EvtEr
     let xi_ci_profile =
         if need_profile { profile_ci_xi(&ys, 1.0, xi, loglik1, 0.95) } else { [None, None] };
     let (cov1, se_method) = match regular {
-        Some(cv) => (cv, "observed information"),
+        Some(cv) => (cv, SeMethod::ObservedInformation),
         None => {
             // Half-width of the profile interval; one-sided where the other bound is missing
             // (at the −1 boundary the lower bound is), and 0.1 when neither exists.
@@ -292,7 +328,7 @@ pub(crate) fn fit_gpd_mle_with(y: &[f64], profile: bool) -> Result<GpdMle, EvtEr
             let se_x = (half / z).max(1e-3);
             let hss = info.map_or(f64::NAN, |h| h[0][0]);
             let se_s = if hss < 0.0 { (-1.0 / hss).sqrt() } else { 0.1 * s1 };
-            ([[se_s * se_s, 0.0], [0.0, se_x * se_x]], "fallback: profile interval of ξ")
+            ([[se_s * se_s, 0.0], [0.0, se_x * se_x]], SeMethod::ProfileFallback)
         }
     };
     // In units of 1e-300 the variance of σ̂ (~1e-600) underflows while its sd does not: scale the
@@ -312,7 +348,7 @@ pub(crate) fn fit_gpd_mle_with(y: &[f64], profile: bool) -> Result<GpdMle, EvtEr
         loglik: loglik1 - y.len() as f64 * c.ln(),
         xi_ci_delta,
         xi_ci_profile: if profile { xi_ci_profile } else { [None, None] },
-        se_method: se_method.into(),
+        se_method,
         n: y.len(),
     })
 }

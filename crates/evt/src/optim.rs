@@ -42,21 +42,8 @@ pub(crate) fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Op
 pub(crate) fn inverse_spd<const N: usize>(a: [[f64; N]; N]) -> Option<[[f64; N]; N]> {
     // Positive definiteness by Cholesky first (a Gauss–Jordan pivot can be positive on an
     // indefinite matrix after row swaps).
-    let mut l = [[0.0; N]; N];
-    for i in 0..N {
-        for j in 0..=i {
-            let s: f64 = (0..j).map(|k| l[i][k] * l[j][k]).sum();
-            if i == j {
-                let d = a[i][i] - s;
-                if !(d > 0.0) {
-                    return None;
-                }
-                l[i][i] = d.sqrt();
-            } else {
-                l[i][j] = (a[i][j] - s) / l[j][j];
-            }
-        }
-    }
+    // (An infinite pivot, which only this check refuses, would make `solve` fail anyway.)
+    daf_num::cholesky(&a)?;
     let mut inv = [[0.0; N]; N];
     for c in 0..N {
         let mut e = [0.0; N];

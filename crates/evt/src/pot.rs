@@ -8,7 +8,7 @@ use crate::decluster::{
     DeclusterInfo, RunLength, exceedance_indices, extremal_index_intervals, runs_decluster,
 };
 use crate::diagnostics::diagnose;
-use crate::error::EvtError;
+use crate::error::{EvtError, Param};
 use crate::gof::{self, GofTest, QqPoint};
 use crate::gpd::expm1_over;
 use crate::levels::{
@@ -16,6 +16,7 @@ use crate::levels::{
     gpd_upper_bound, h_and_dh, pot_return_level,
 };
 use crate::mcmc::{Chain, McmcOptions, StartInfo, sample};
+use crate::mle::SeMethod;
 use crate::mle::{GpdMle, fit_gpd_mle, profile_ci_return_level, sd_of_pair};
 use crate::prior::{Prior, PriorSpec};
 use crate::special::normal_quantile;
@@ -101,8 +102,11 @@ impl Summary {
 }
 
 /// The type-7 quantile of unsorted data by selection, O(n) rather than a sort (the summaries run
-/// over every kept draw, ten times per fit). `v` is reordered.
-fn quantile_select(v: &mut [f64], p: f64) -> f64 {
+/// over every kept draw, ten times per fit). `v` is reordered; NaN when it is empty.
+pub fn quantile_select(v: &mut [f64], p: f64) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
     let h = (v.len() - 1) as f64 * p;
     let i = h.floor() as usize;
     let (_, &mut lo, rest) = v.select_nth_unstable_by(i, f64::total_cmp);
@@ -318,7 +322,7 @@ fn check_data(data: &[f64]) -> Result<(), EvtError> {
     }
     if data.len() < 3 {
         return Err(EvtError::invalid(
-            "data",
+            Param::Data,
             format!("{} values; at least 3 are needed", data.len()),
         ));
     }
@@ -327,6 +331,10 @@ fn check_data(data: &[f64]) -> Result<(), EvtError> {
 
 /// Run the whole POT analysis of `data`. Deterministic: the same data and options give the same
 /// result on any number of threads.
+///
+/// It composes the public stages, which a caller can run alone (e.g. the MLE and its levels
+/// without MCMC): [`select_threshold`], [`pot_mle`] (with [`mle_warnings`]), [`pot_gof`],
+/// [`pot_posterior`], [`pot_mle_levels`] / [`pot_levels`] and [`pot_upper_bound`].
 pub fn fit_pot(data: &[f64], opts: &PotOptions) -> Result<PotFit, EvtError> {
     fit_pot_series(data, None, opts)
 }
@@ -342,33 +350,107 @@ pub fn fit_pot_series(
     fit_pot_with_progress(data, times, opts, &|_, _| {})
 }
 
-/// [`fit_pot_series`], reporting the automatic threshold's progress as `(bootstrap replicates
-/// done, total)` (from any thread; the only long stage: ~4000 refits). The library never
-/// prints; a caller draws a bar.
-pub fn fit_pot_with_progress(
+/// The data of a POT analysis once the threshold is chosen: the first stage, from
+/// [`select_threshold`]; the later stages take it.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct PotData {
+    /// The threshold `u`.
+    pub threshold: f64,
+    /// How `u` was chosen (`value`, `quantile 0.85`, `auto: ForwardStop …`).
+    pub threshold_rule: String,
+    /// Details of the automatic choice, when used.
+    pub auto_threshold: Option<AutoThreshold>,
+    /// The data, ascending.
+    pub sorted: Vec<f64>,
+    /// The excesses `x − u` fitted (of the cluster maxima when declustered), ascending.
+    pub exceedances: Vec<f64>,
+    /// Exceedance rate `λ_u = n_u/N` (every exceedance counted).
+    pub rate: f64,
+    /// The rate the return levels use: `λ_u`, times θ̂ when declustered.
+    pub level_rate: f64,
+    /// Observations per period `M` (from the time index when given).
+    pub per_period: f64,
+    /// Declustering, when asked for.
+    pub decluster: Option<DeclusterInfo>,
+    /// The time index's coverage, when given.
+    pub time: Option<crate::time::Coverage>,
+    /// Warnings of the threshold choice.
+    pub warnings: Vec<String>,
+}
+
+impl PotData {
+    /// Number of observations `N`.
+    pub fn n(&self) -> usize {
+        self.sorted.len()
+    }
+
+    /// The GEV of the per-period maximum from the Poisson–GPD map at `(σ, ξ)`.
+    pub fn gev(&self, sigma: f64, xi: f64) -> GevParams {
+        gev_from_gpd(self.threshold, sigma, xi, self.level_rate, self.per_period)
+    }
+
+    /// The mean-residual-life and parameter-stability tables on `points` candidate thresholds.
+    pub fn threshold_tables(&self, points: usize) -> (Vec<MrlRow>, Vec<StabilityRow>) {
+        let grid = threshold_grid(&self.sorted, points);
+        (mean_residual_life(&self.sorted, &grid), parameter_stability(&self.sorted, &grid))
+    }
+
+    /// The period convention in words (the `period_convention` of `daf fit --json`).
+    pub fn period_convention(&self) -> String {
+        let mut s = format!(
+            "T periods hold m = T·M observations with M = {} per period{}; the POT level is \
+             exceeded once on average in m observations (an expected count of 1 per T periods), \
+             the GEV level −ln(1 − 1/T) times per period on average (per-period exceedance \
+             probability 1/T under the Poisson approximation)",
+            self.per_period,
+            if self.time.is_some() {
+                " (periods are years: M = N / the years of record covered, gaps left out)"
+            } else if self.per_period == 1.0 {
+                " (the paper's convention: one sample per period); for a physical reading set M to \
+                 the number of traffic events per period"
+            } else {
+                ""
+            }
+        );
+        if let Some(d) = &self.decluster {
+            s.push_str(&format!(
+                "; declustered: the GPD is fitted to {} cluster maxima and the levels use λ_u·θ̂ \
+                 with the extremal index θ̂ = {:.4} (Ferro & Segers 2003), the expected number of \
+                 clusters",
+                d.n_clusters, d.extremal_index
+            ));
+        }
+        s
+    }
+}
+
+/// Stage 1: check the data and the POT options that do not concern MCMC, choose the threshold
+/// (the automatic rule reports its progress as in [`fit_pot_with_progress`]), decluster if
+/// asked, and check that enough exceedances remain. `opts.mcmc.seed` seeds the automatic
+/// rule's bootstrap.
+pub fn select_threshold(
     data: &[f64],
     times: Option<&[f64]>,
     opts: &PotOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
-) -> Result<PotFit, EvtError> {
+) -> Result<PotData, EvtError> {
     check_data(data)?;
     let coverage = match times {
         Some(t) => {
             if t.len() != data.len() {
-                return Err(EvtError::invalid("time-column", "not one time per value"));
+                return Err(EvtError::invalid(Param::TimeColumn, "not one time per value"));
             }
             Some(crate::time::coverage(t)?)
         }
         None => None,
     };
-    let mut opts = opts.clone();
-    if let Some(c) = &coverage {
-        opts.per_period = data.len() as f64 / c.covered_years;
-    }
-    let opts = &opts;
-    opts.mcmc.validate()?;
+    let per_period = match &coverage {
+        Some(c) => data.len() as f64 / c.covered_years,
+        None => opts.per_period,
+    };
     if opts.min_exceedances < 3 {
-        return Err(EvtError::invalid("min-exceedances", "must be at least 3"));
+        return Err(EvtError::invalid(Param::MinExceedances, "must be at least 3"));
     }
     let mut sorted = data.to_vec();
     sorted.sort_by(f64::total_cmp);
@@ -378,14 +460,14 @@ pub fn fit_pot_with_progress(
         ThresholdSpec::Quantile(p) => {
             if !(p > 0.0 && p < 1.0) {
                 return Err(EvtError::invalid(
-                    "threshold",
+                    Param::Threshold,
                     format!("quantile {p} is not in (0, 1)"),
                 ));
             }
             (quantile_sorted(&sorted, p), format!("quantile {p}"), None)
         }
         ThresholdSpec::Value(u) if !u.is_finite() => {
-            return Err(EvtError::invalid("threshold", format!("{u} is not a finite number")));
+            return Err(EvtError::invalid(Param::Threshold, format!("{u} is not a finite number")));
         }
         ThresholdSpec::Value(u) => (u, "value".to_string(), None),
         ThresholdSpec::Auto => {
@@ -426,12 +508,6 @@ pub fn fit_pot_with_progress(
             threshold: u,
         });
     }
-    // λ_u counts every exceedance; declustered levels use λ_u θ̂ (expected clusters).
-    let rate = n_all as f64 / n as f64;
-    let lrate = rate * theta;
-    check_periods(&opts.periods, opts.per_period, lrate)?;
-
-    let mle = fit_gpd_mle(&y)?;
     let mut warnings = Vec::new();
     if let Some(a) = auto.as_ref().filter(|a| a.all_rejected) {
         warnings.push(format!(
@@ -442,7 +518,32 @@ pub fn fit_pot_with_progress(
             a.threshold
         ));
     }
-    if mle.se_method != "observed information" {
+    // λ_u counts every exceedance; declustered levels use λ_u θ̂ (expected clusters).
+    let rate = n_all as f64 / n as f64;
+    Ok(PotData {
+        threshold: u,
+        threshold_rule: rule,
+        auto_threshold: auto,
+        sorted,
+        exceedances: y,
+        rate,
+        level_rate: rate * theta,
+        per_period,
+        decluster,
+        time: coverage,
+        warnings,
+    })
+}
+
+/// Stage 2: the GPD maximum-likelihood fit of the exceedances.
+pub fn pot_mle(d: &PotData) -> Result<GpdMle, EvtError> {
+    fit_gpd_mle(&d.exceedances)
+}
+
+/// The warnings an MLE draws: a fallback for the standard errors, an irregular `ξ̂ < −0.5`.
+pub fn mle_warnings(mle: &GpdMle) -> Vec<String> {
+    let mut warnings = Vec::new();
+    if mle.se_method != SeMethod::ObservedInformation {
         warnings.push(format!(
             "the observed information is not positive definite at the MLE (σ̂ = {}, ξ̂ = {}): \
              standard errors, delta intervals and the MLE-informed prior use the fallback \
@@ -458,19 +559,24 @@ pub fn fit_pot_with_progress(
             mle.xi
         ));
     }
+    warnings
+}
 
-    // Goodness of fit.
-    let ks_stat = gof::ks_statistic(&y, mle.sigma, mle.xi);
-    let ad_stat = gof::ad_statistic(&y, mle.sigma, mle.xi);
-    let (ks_boot, ad_boot) = if opts.bootstrap > 0 {
+/// Stage 3: Kolmogorov–Smirnov and Anderson–Darling tests of the MLE fit, `[ks, ad]`, with
+/// parametric-bootstrap p-values from `bootstrap` replicates (0: off) seeded by `seed`.
+pub fn pot_gof(d: &PotData, mle: &GpdMle, bootstrap: usize, seed: u64) -> [GofTest; 2] {
+    let y = &d.exceedances;
+    let ks_stat = gof::ks_statistic(y, mle.sigma, mle.xi);
+    let ad_stat = gof::ad_statistic(y, mle.sigma, mle.xi);
+    let (ks_boot, ad_boot) = if bootstrap > 0 {
         let (a, b) = gof::bootstrap_p_values(
             y.len(),
             mle.sigma,
             mle.xi,
             ks_stat,
             ad_stat,
-            opts.bootstrap,
-            opts.mcmc.seed ^ 0xB007_0000,
+            bootstrap,
+            seed ^ 0xB007_0000,
         );
         (Some(a), Some(b))
     } else {
@@ -480,32 +586,57 @@ pub fn fit_pot_with_progress(
         statistic: ks_stat,
         p_value: Some(gof::ks_p_value(ks_stat, y.len())),
         p_value_bootstrap: ks_boot,
-        bootstrap: opts.bootstrap,
+        bootstrap,
     };
-    let ad = GofTest {
-        statistic: ad_stat,
-        p_value: None,
-        p_value_bootstrap: ad_boot,
-        bootstrap: opts.bootstrap,
-    };
+    let ad = GofTest { statistic: ad_stat, p_value: None, p_value_bootstrap: ad_boot, bootstrap };
+    [ks, ad]
+}
 
-    // Bayesian updating.
-    let prior = Prior::resolve(&opts.prior, &mle)?;
+/// The result of [`pot_posterior`]: the prior, the kept draws and their summary.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct PotPosterior {
+    /// The prior used.
+    pub prior: Prior,
+    /// The summary with its diagnostics.
+    pub posterior: Posterior,
+    /// The kept draws per chain.
+    pub chains: Vec<Chain>,
+    /// Warnings (R̂, ESS).
+    pub warnings: Vec<String>,
+}
+
+impl PotPosterior {
+    /// The kept draws of σ over all chains, chains in order.
+    pub fn sigma_draws(&self) -> Vec<f64> {
+        self.chains.iter().flat_map(|c| c.sigma.iter().cloned()).collect()
+    }
+
+    /// The kept draws of ξ over all chains, chains in order.
+    pub fn xi_draws(&self) -> Vec<f64> {
+        self.chains.iter().flat_map(|c| c.xi.iter().cloned()).collect()
+    }
+}
+
+/// Stage 4: Bayesian updating by MCMC from the MLE (the prior `spec` is resolved against it).
+pub fn pot_posterior(
+    d: &PotData,
+    mle: &GpdMle,
+    spec: &PriorSpec,
+    mcmc: &McmcOptions,
+) -> Result<PotPosterior, EvtError> {
+    mcmc.validate()?;
+    let prior = Prior::resolve(spec, mle)?;
     let start =
         StartInfo { sigma: mle.sigma, xi: mle.xi, se_sigma: mle.se_sigma, se_xi: mle.se_xi };
-    // The sampler and the threshold tables are independent: run them side by side.
-    let grid = threshold_grid(&sorted, opts.mrl_points);
-    let (chains, (mrl, stability)) = rayon::join(
-        || sample(&y, &prior, &start, &opts.mcmc),
-        || (mean_residual_life(&sorted, &grid), parameter_stability(&sorted, &grid)),
-    );
-    let chains = chains?;
+    let chains = sample(&d.exceedances, &prior, &start, mcmc)?;
     let s_refs: Vec<&[f64]> = chains.iter().map(|c| c.sigma.as_slice()).collect();
     let x_refs: Vec<&[f64]> = chains.iter().map(|c| c.xi.as_slice()).collect();
     let all_s: Vec<f64> = s_refs.iter().flat_map(|c| c.iter().cloned()).collect();
     let all_x: Vec<f64> = x_refs.iter().flat_map(|c| c.iter().cloned()).collect();
     let (ds, dx) = rayon::join(|| diagnose(&s_refs), || diagnose(&x_refs));
     let p_neg = all_x.iter().filter(|&&k| k < 0.0).count() as f64 / all_x.len() as f64;
+    let mut warnings = Vec::new();
     for (name, d) in [("σ", &ds), ("ξ", &dx)] {
         diagnostic_warnings(name, d, &mut warnings);
     }
@@ -525,24 +656,78 @@ pub fn fit_pot_with_progress(
         p_xi_negative: p_neg,
         draws: all_x.len(),
     };
+    Ok(PotPosterior { prior, posterior, chains, warnings })
+}
 
-    // Return levels.
-    let gev = gev_from_gpd(u, mle.sigma, mle.xi, lrate, opts.per_period);
+/// One return level at the MLE alone (no posterior): what [`pot_mle_levels`] gives.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
+pub struct MleReturnLevel {
+    /// `T`, in periods.
+    pub period: f64,
+    /// Observations in `T` periods, `m = T·M`.
+    pub m: f64,
+    /// Expected exceedances of the threshold in `m` observations, `m·λ_u`.
+    pub expected_exceedances: f64,
+    /// POT form `u + σ/ξ((mλ_u)^ξ − 1)` at the MLE.
+    pub mle: f64,
+    /// 95 % delta-method interval (λ_u held fixed).
+    pub mle_ci: [f64; 2],
+    /// 95 % profile-likelihood interval (λ_u held fixed); `null` where unbounded.
+    pub mle_ci_profile: [Option<f64>; 2],
+    /// The GEV form at the MLE (see [`GEV_MAP_FORMULA`]).
+    pub gev: f64,
+}
+
+/// Stage 5a: the return levels for `periods` at the MLE, with their delta and profile
+/// intervals. Checks the periods against the rate first (each level must lie above `u`).
+pub fn pot_mle_levels(
+    d: &PotData,
+    mle: &GpdMle,
+    periods: &[f64],
+) -> Result<Vec<MleReturnLevel>, EvtError> {
+    check_periods(periods, d.per_period, d.level_rate)?;
+    let (u, lrate) = (d.threshold, d.level_rate);
+    let gev = d.gev(mle.sigma, mle.xi);
     let z = normal_quantile(0.975);
-    let level = |t: f64| -> ReturnLevel {
-        let m = t * opts.per_period;
+    let level = |t: f64| -> MleReturnLevel {
+        let m = t * d.per_period;
         let ml = m * lrate;
         let x_mle = pot_return_level(u, mle.sigma, mle.xi, ml);
         let (h, dh) = h_and_dh(mle.xi, ml.ln());
         // Var = gᵀ Cov g with g = (h, σ h'), written with sds and the correlation so that it
         // neither under- nor overflows in extreme data units.
         let half = z * sd_of_pair(h * mle.se_sigma, mle.sigma * dh * mle.se_xi, mle.corr);
+        MleReturnLevel {
+            period: t,
+            m,
+            expected_exceedances: ml,
+            mle: x_mle,
+            mle_ci: [x_mle - half, x_mle + half],
+            mle_ci_profile: profile_ci_return_level(&d.exceedances, mle, u, ml, 0.95),
+            gev: gev_return_level(&gev, t),
+        }
+    };
+    Ok(periods.par_iter().map(|&t| level(t)).collect())
+}
+
+/// Stage 5b: the return levels for `periods` at the MLE and over the posterior draws.
+pub fn pot_levels(
+    d: &PotData,
+    mle: &GpdMle,
+    post: &PotPosterior,
+    periods: &[f64],
+) -> Result<Vec<ReturnLevel>, EvtError> {
+    let at_mle = pot_mle_levels(d, mle, periods)?;
+    let (all_s, all_x) = (post.sigma_draws(), post.xi_draws());
+    let u = d.threshold;
+    let with_posterior = |l: &MleReturnLevel| -> ReturnLevel {
         // Per draw, with the logarithms hoisted out of the loop (these loops run over every
         // kept draw for every period): POT x = u + σ h(ξ; ln mλ); GEV, through the map,
         // x = u + σ [h(ξ; ln Mλ) + e^{ξ ln Mλ} h(ξ; −ln y_T)] with y_T = −ln(1 − 1/T).
-        let l_pot = ml.ln();
-        let l_m = (opts.per_period * lrate).ln();
-        let l_t = -(-(-1.0 / t).ln_1p()).ln();
+        let l_pot = l.expected_exceedances.ln();
+        let l_m = (d.per_period * d.level_rate).ln();
+        let l_t = -(-(-1.0 / l.period).ln_1p()).ln();
         let mut buf: Vec<f64> =
             all_s.iter().zip(&all_x).map(|(&s, &k)| u + s * expm1_over(k, l_pot)).collect();
         let post = Summary::of(&buf);
@@ -550,89 +735,116 @@ pub fn fit_pot_with_progress(
             *b = u + s * (expm1_over(k, l_m) + (k * l_m).exp() * expm1_over(k, l_t));
         }
         let gev_post = Summary::of(&buf);
-        let g = &gev;
         ReturnLevel {
-            period: t,
-            m,
-            expected_exceedances: ml,
-            mle: x_mle,
-            mle_ci: [x_mle - half, x_mle + half],
-            mle_ci_profile: profile_ci_return_level(&y, &mle, u, ml, 0.95),
+            period: l.period,
+            m: l.m,
+            expected_exceedances: l.expected_exceedances,
+            mle: l.mle,
+            mle_ci: l.mle_ci,
+            mle_ci_profile: l.mle_ci_profile,
             posterior: post,
-            gev: GevLevel { mle: gev_return_level(g, t), posterior: gev_post },
+            gev: GevLevel { mle: l.gev, posterior: gev_post },
         }
     };
-    let return_levels: Vec<ReturnLevel> = opts.periods.par_iter().map(|&t| level(t)).collect();
+    Ok(at_mle.par_iter().map(with_posterior).collect())
+}
 
-    // Upper end point: draws with ξ ≥ 0 are unbounded (+∞), which the quantiles respect.
-    let mut ends: Vec<f64> = all_s
-        .iter()
-        .zip(&all_x)
-        .map(|(&s, &k)| gpd_upper_bound(u, s, k).unwrap_or(f64::INFINITY))
-        .collect();
+/// Stage 6: the upper end point at the MLE and, with a posterior, over its draws (draws with
+/// `ξ ≥ 0` are unbounded, +∞, which the quantiles respect).
+pub fn pot_upper_bound(d: &PotData, mle: &GpdMle, post: Option<&PotPosterior>) -> UpperBound {
+    let u = d.threshold;
+    let at_mle = gpd_upper_bound(u, mle.sigma, mle.xi);
+    let Some(post) = post else {
+        // No posterior, no posterior probability: NaN (`null` in JSON).
+        let p = f64::NAN;
+        return UpperBound {
+            mle: at_mle,
+            posterior_mean: None,
+            posterior_median: None,
+            posterior_q025: None,
+            posterior_q975: None,
+            p_xi_negative: p,
+        };
+    };
+    let p_neg = post.posterior.p_xi_negative;
+    let mut ends: Vec<f64> =
+        post.draws().map(|(s, k)| gpd_upper_bound(u, s, k).unwrap_or(f64::INFINITY)).collect();
     ends.sort_by(f64::total_cmp);
     let finite_q = |p: f64| Some(quantile_sorted(&ends, p)).filter(|v| v.is_finite());
-    let upper_bound = UpperBound {
-        mle: gpd_upper_bound(u, mle.sigma, mle.xi),
+    UpperBound {
+        mle: at_mle,
         posterior_mean: (p_neg == 1.0).then(|| ends.iter().sum::<f64>() / ends.len() as f64),
         posterior_median: finite_q(0.5),
         posterior_q025: finite_q(0.025),
         posterior_q975: finite_q(0.975),
         p_xi_negative: p_neg,
-    };
-
-    let qq = gof::qq_points(&y, mle.sigma, mle.xi);
-    let mut period_convention = format!(
-        "T periods hold m = T·M observations with M = {} per period{}; the POT level is exceeded \
-         once on average in m observations (an expected count of 1 per T periods), the GEV \
-         level −ln(1 − 1/T) times per period on average (per-period exceedance probability 1/T \
-         under the Poisson approximation)",
-        opts.per_period,
-        if coverage.is_some() {
-            " (periods are years: M = N / the years of record covered, gaps left out)"
-        } else if opts.per_period == 1.0 {
-            " (the paper's convention: one sample per period); for a physical reading set M to the \
-             number of traffic events per period"
-        } else {
-            ""
-        }
-    );
-    if let Some(d) = &decluster {
-        period_convention.push_str(&format!(
-            "; declustered: the GPD is fitted to {} cluster maxima and the levels use λ_u·θ̂ \
-             with the extremal index θ̂ = {:.4} (Ferro & Segers 2003), the expected number of \
-             clusters",
-            d.n_clusters, d.extremal_index
-        ));
     }
+}
 
+impl PotPosterior {
+    /// All kept draws `(σ, ξ)`, chains in order.
+    pub fn draws(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.chains.iter().flat_map(|c| c.sigma.iter().cloned().zip(c.xi.iter().cloned()))
+    }
+}
+
+/// [`fit_pot_series`], reporting the automatic threshold's progress as `(bootstrap replicates
+/// done, total)` (from any thread; the only long stage: ~4000 refits). The library never
+/// prints; a caller draws a bar.
+pub fn fit_pot_with_progress(
+    data: &[f64],
+    times: Option<&[f64]>,
+    opts: &PotOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<PotFit, EvtError> {
+    // Every cheap check before the expensive stages (the automatic threshold, the sampler).
+    check_data(data)?;
+    opts.mcmc.validate()?;
+    let d = select_threshold(data, times, opts, progress)?;
+    check_periods(&opts.periods, d.per_period, d.level_rate)?;
+    let mle = pot_mle(&d)?;
+    let mut warnings = d.warnings.clone();
+    warnings.extend(mle_warnings(&mle));
+    let [ks, ad] = pot_gof(&d, &mle, opts.bootstrap, opts.mcmc.seed);
+    // The sampler and the threshold tables are independent: run them side by side.
+    let (post, (mrl, stability)) = rayon::join(
+        || pot_posterior(&d, &mle, &opts.prior, &opts.mcmc),
+        || d.threshold_tables(opts.mrl_points),
+    );
+    let post = post?;
+    warnings.extend(post.warnings.iter().cloned());
+    let return_levels = pot_levels(&d, &mle, &post, &opts.periods)?;
+    let upper_bound = pot_upper_bound(&d, &mle, Some(&post));
+    let qq = gof::qq_points(&d.exceedances, mle.sigma, mle.xi);
+    let period_convention = d.period_convention();
+    let gev = d.gev(mle.sigma, mle.xi);
     Ok(PotFit {
-        threshold: u,
-        threshold_rule: rule,
-        auto_threshold: auto,
-        n,
-        n_exceed: y.len(),
-        rate,
-        per_period: opts.per_period,
+        threshold: d.threshold,
+        threshold_rule: d.threshold_rule,
+        auto_threshold: d.auto_threshold,
+        n: d.sorted.len(),
+        n_exceed: d.exceedances.len(),
+        rate: d.rate,
+        per_period: d.per_period,
         period_convention,
         formulas: Formulas::default(),
         mle,
         ks,
         ad,
-        prior,
-        posterior,
+        prior: post.prior,
+        posterior: post.posterior,
         return_levels,
         gev,
         upper_bound,
         mrl,
         stability,
-        exceedances: y,
+        exceedances: d.exceedances,
         qq,
         warnings,
-        decluster,
-        time: coverage,
-        chains,
-        level_rate: lrate,
+        decluster: d.decluster,
+        time: d.time,
+        chains: post.chains,
+        level_rate: d.level_rate,
     })
 }
 
@@ -670,5 +882,16 @@ mod tests {
             let mut w = v.clone();
             assert_eq!(quantile_select(&mut w, p), quantile_sorted(&s, p));
         }
+    }
+
+    #[test]
+    fn quantile_select_is_type_7() {
+        // Type 7 on 1..=10 (R's default): q(0.025) = 1 + 0.225 = 1.225, q(0.5) = 5.5, q(0.975) = 9.775.
+        let mut v: Vec<f64> = [7.0, 3.0, 10.0, 1.0, 5.0, 9.0, 2.0, 8.0, 4.0, 6.0].to_vec();
+        for (p, want) in [(0.025, 1.225), (0.5, 5.5), (0.975, 9.775), (0.0, 1.0), (1.0, 10.0)] {
+            assert!((quantile_select(&mut v, p) - want).abs() < 1e-12, "p = {p}");
+        }
+        assert!(quantile_select(&mut [], 0.5).is_nan());
+        assert_eq!(quantile_select(&mut [3.0], 0.9), 3.0);
     }
 }

@@ -2,7 +2,7 @@
 
 use serde::Serialize;
 
-use crate::error::EvtError;
+use crate::error::{EvtError, Param};
 use crate::mle::GpdMle;
 use crate::special::{normal_cdf, normal_pdf};
 
@@ -57,7 +57,7 @@ impl Prior {
         let check = EvtError::check_number;
         match *spec {
             PriorSpec::MleInformed { scale } => {
-                check("prior-scale", scale, true)?;
+                check(Param::PriorScale, scale, true)?;
                 if !(mle.se_sigma.is_finite() && mle.se_xi.is_finite()) {
                     return Err(EvtError::NoConvergence {
                         what: "the MLE's standard errors for the MLE-informed prior (observed \
@@ -75,10 +75,10 @@ impl Prior {
             }
             PriorSpec::Normal { sigma_mean, sigma_sd, xi_mean, xi_sd } => Ok(Prior {
                 kind: "normal".into(),
-                sigma_mean: Some(check("prior-sigma-mean", sigma_mean, false)?),
-                sigma_sd: Some(check("prior-sigma-sd", sigma_sd, true)?),
-                xi_mean: Some(check("prior-xi-mean", xi_mean, false)?),
-                xi_sd: Some(check("prior-xi-sd", xi_sd, true)?),
+                sigma_mean: Some(check(Param::PriorSigmaMean, sigma_mean, false)?),
+                sigma_sd: Some(check(Param::PriorSigmaSd, sigma_sd, true)?),
+                xi_mean: Some(check(Param::PriorXiMean, xi_mean, false)?),
+                xi_sd: Some(check(Param::PriorXiSd, xi_sd, true)?),
             }),
             PriorSpec::Flat => Ok(Prior {
                 kind: "flat".into(),
@@ -113,16 +113,23 @@ impl Prior {
 
     /// The normalised prior density of σ (truncated Normal), for plots; `None` for flat.
     pub fn sigma_density(&self, sigma: f64) -> Option<f64> {
-        let (m, s) = (self.sigma_mean?, self.sigma_sd?);
-        if sigma <= 0.0 {
-            return Some(0.0);
-        }
-        Some(normal_pdf((sigma - m) / s) / (s * normal_cdf(m / s)))
+        Some(normal_prior_density(sigma, self.sigma_mean?, self.sigma_sd?, true))
     }
 
     /// The normalised prior density of ξ, for plots; `None` for flat.
     pub fn xi_density(&self, xi: f64) -> Option<f64> {
-        let (m, s) = (self.xi_mean?, self.xi_sd?);
-        Some(normal_pdf((xi - m) / s) / s)
+        Some(normal_prior_density(xi, self.xi_mean?, self.xi_sd?, false))
     }
+}
+
+/// The density at `x` of the Normal prior `N(mean, sd²)`, truncated to `x > 0` (and
+/// renormalised by `P(x > 0) = Φ(mean/sd)`) when `positive`, as the prior on a scale is.
+pub fn normal_prior_density(x: f64, mean: f64, sd: f64, positive: bool) -> f64 {
+    if !positive {
+        return normal_pdf((x - mean) / sd) / sd;
+    }
+    if x <= 0.0 {
+        return 0.0;
+    }
+    normal_pdf((x - mean) / sd) / (sd * normal_cdf(mean / sd))
 }

@@ -13,7 +13,7 @@ use std::str::FromStr;
 
 use serde::Serialize;
 
-use crate::error::EvtError;
+use crate::error::{EvtError, Param, Piece, reason};
 use crate::gof::{ad_statistic, bootstrap_p_values_with};
 use crate::mle::{fit_gpd_mle_with, fit_point, sd_of_pair};
 use crate::special::normal_quantile;
@@ -39,7 +39,7 @@ impl FromStr for ThresholdSpec {
         }
         let bad = || {
             EvtError::invalid(
-                "threshold",
+                Param::Threshold,
                 format!("`{s}` is not a number, a quantile like q0.85, or auto"),
             )
         };
@@ -47,7 +47,7 @@ impl FromStr for ThresholdSpec {
             let p: f64 = q.parse().map_err(|_| bad())?;
             if !(p > 0.0 && p < 1.0) {
                 return Err(EvtError::invalid(
-                    "threshold",
+                    Param::Threshold,
                     format!("quantile {p} is not in (0, 1)"),
                 ));
             }
@@ -213,11 +213,16 @@ pub const AUTO_BOOTSTRAP: usize = 199;
 /// to `min_exceedances` exceedances.
 fn too_few_for_auto(n: usize, min_exceedances: usize) -> EvtError {
     EvtError::invalid(
-        "threshold",
-        format!(
-            "`--threshold auto` needs at least 2×min-exceedances = {} values; got {n} (give a \
-             value or a quantile, or lower --min-exceedances)",
-            2 * min_exceedances
+        Param::Threshold,
+        reason!(
+            Piece::Setting(Param::Threshold, "auto".into()),
+            format!(
+                " needs at least 2×min-exceedances = {} values; got {n} (give a value or a \
+                 quantile, or lower ",
+                2 * min_exceedances
+            ),
+            Param::MinExceedances,
+            ")"
         ),
     )
 }
@@ -292,10 +297,13 @@ pub fn auto_threshold_with(
     if candidates.is_empty() {
         // Ties: no candidate leaves enough values strictly above it.
         return Err(EvtError::invalid(
-            "threshold",
-            format!(
-                "`--threshold auto`: no candidate threshold leaves {min_exceedances} values above \
-                 it (too many tied values among the largest {k_hi}); give a value or a quantile"
+            Param::Threshold,
+            reason!(
+                Piece::Setting(Param::Threshold, "auto".into()),
+                format!(
+                    ": no candidate threshold leaves {min_exceedances} values above it (too many \
+                     tied values among the largest {k_hi}); give a value or a quantile"
+                )
             ),
         ));
     }

@@ -15,7 +15,7 @@
 
 use serde::Serialize;
 
-use crate::error::EvtError;
+use crate::error::{EvtError, Param};
 
 /// Seconds in a (Julian) year.
 pub const YEAR_S: f64 = 365.25 * 86_400.0;
@@ -58,7 +58,7 @@ impl TimeUnit {
     pub fn parse_option(s: &str) -> Result<TimeUnit, EvtError> {
         Self::parse(s).ok_or_else(|| {
             EvtError::invalid(
-                "time-unit",
+                Param::TimeUnit,
                 format!("`{s}` is not a unit of time (s, min, h, d, w or y)"),
             )
         })
@@ -90,7 +90,7 @@ pub struct Duration {
 
 impl Duration {
     /// Parse `<number><unit>`; the error names `option`.
-    pub fn parse(s: &str, option: &str) -> Result<Duration, EvtError> {
+    pub fn parse(s: &str, option: Param) -> Result<Duration, EvtError> {
         let t = s.trim();
         let split = t.find(|c: char| c.is_ascii_alphabetic()).unwrap_or(t.len());
         let (num, unit) = t.split_at(split);
@@ -284,10 +284,10 @@ pub struct Coverage {
 /// The coverage of increasing `times` (at least two).
 pub fn coverage(times: &[f64]) -> Result<Coverage, EvtError> {
     if times.len() < 2 {
-        return Err(EvtError::invalid("time-column", "fewer than two times"));
+        return Err(EvtError::invalid(Param::TimeColumn, "fewer than two times"));
     }
     if let Some((i, what)) = check_increasing(times) {
-        return Err(EvtError::invalid("time-column", format!("value {i} (from 0) is {what}")));
+        return Err(EvtError::invalid(Param::TimeColumn, format!("value {i} (from 0) is {what}")));
     }
     let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
     let mut sorted = steps.clone();
@@ -350,19 +350,19 @@ pub fn block_maxima_by_time(
     warnings: &mut Vec<String>,
 ) -> Result<crate::bm::Blocks, EvtError> {
     if times.len() != data.len() {
-        return Err(EvtError::invalid("time-column", "not one time per value"));
+        return Err(EvtError::invalid(Param::TimeColumn, "not one time per value"));
     }
     if let Some((i, &v)) = data.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(EvtError::InvalidData { index: i, value: v });
     }
     if let Some((i, what)) = check_increasing(times) {
-        return Err(EvtError::invalid("time-column", format!("value {i} (from 0) is {what}")));
+        return Err(EvtError::invalid(Param::TimeColumn, format!("value {i} (from 0) is {what}")));
     }
     let cal_years = kind == TimeKind::Iso && block.unit == TimeUnit::Year;
     let len = block.seconds();
     if times.len() >= 2 && len > times[times.len() - 1] - times[0] + 1.0 && !cal_years {
         return Err(EvtError::invalid(
-            "block",
+            Param::Block,
             format!("{} is longer than the record", block.label),
         ));
     }
@@ -415,7 +415,7 @@ pub fn block_maxima_by_time(
     }
     if b.maxima.len() == 1 {
         return Err(EvtError::invalid(
-            "block",
+            Param::Block,
             format!("{} puts the whole record in one block", block.label),
         ));
     }
@@ -480,13 +480,13 @@ mod tests {
 
     #[test]
     fn durations_and_units_parse() {
-        assert_eq!(Duration::parse("2d", "block").unwrap().seconds(), 172_800.0);
-        assert_eq!(Duration::parse("1y", "block").unwrap().seconds(), YEAR_S);
-        assert_eq!(Duration::parse("30min", "block").unwrap().seconds(), 1800.0);
-        assert!(Duration::parse("0d", "block").is_err());
-        assert!(Duration::parse("-1d", "block").is_err());
-        assert!(Duration::parse("3 fortnights", "block").is_err());
-        assert!(TimeUnit::parse_option("parsec").unwrap_err().to_string().contains("time-unit"));
+        assert_eq!(Duration::parse("2d", Param::Block).unwrap().seconds(), 172_800.0);
+        assert_eq!(Duration::parse("1y", Param::Block).unwrap().seconds(), YEAR_S);
+        assert_eq!(Duration::parse("30min", Param::Block).unwrap().seconds(), 1800.0);
+        assert!(Duration::parse("0d", Param::Block).is_err());
+        assert!(Duration::parse("-1d", Param::Block).is_err());
+        assert!(Duration::parse("3 fortnights", Param::Block).is_err());
+        assert!(TimeUnit::parse_option("parsec").unwrap_err().param() == Some(Param::TimeUnit));
     }
 
     #[test]
@@ -495,7 +495,7 @@ mod tests {
         let t: Vec<f64> =
             (0..731).map(|i| (days_from_civil(1983, 1, 1) + i) as f64 * 86_400.0).collect();
         let x: Vec<f64> = (0..731).map(|i| ((i * 37) % 101) as f64).collect();
-        let d = Duration::parse("1y", "block").unwrap();
+        let d = Duration::parse("1y", Param::Block).unwrap();
         let mut w = vec![];
         let b = block_maxima_by_time(&t, &x, TimeKind::Iso, &d, &mut w).unwrap();
         assert_eq!(b.labels, vec!["1983", "1984"]);

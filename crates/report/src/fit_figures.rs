@@ -46,16 +46,8 @@ fn with_var(base: &str, var: &str) -> String {
     if var.is_empty() { base.to_string() } else { format!("{base}, {var}") }
 }
 
-/// The POT return level `u + σ/ξ((mλ)^ξ − 1)` for `ml = m·λ_u` (continuous through ξ = 0).
-fn pot_level(u: f64, sigma: f64, xi: f64, ml: f64) -> f64 {
-    u + sigma * expm1_over(xi, ml.ln())
-}
-
-/// `(e^{ξl} − 1)/ξ` with its limit `l` at ξ = 0.
-fn expm1_over(xi: f64, l: f64) -> f64 {
-    let x = xi * l;
-    if x.abs() < 1e-12 { l * (1.0 + 0.5 * x) } else { x.exp_m1() / xi }
-}
+/// The POT return level for `ml = m·λ_u`: the engine's formula.
+pub(crate) use daf_evt::pot_return_level as pot_level;
 
 /// Mean residual life plot: the mean excess `e(u)` with its 95 % interval against candidate
 /// thresholds `u`, and the chosen threshold as a vertical line. Above a valid threshold `e(u)`
@@ -313,14 +305,12 @@ pub fn posterior_panel(
         let lo0 = px.first().copied().unwrap_or(p.mean).min(p.mean - 4.0 * p.sd);
         let hi = px.last().copied().unwrap_or(p.mean).max(p.mean + 4.0 * p.sd);
         let lo = if param == Param::Sigma { lo0.max(0.0) } else { lo0 };
-        // Truncation to σ > 0 divides the density by P(σ > 0) = Φ(mean/sd).
-        let norm =
-            if param == Param::Sigma { daf_evt::special::normal_cdf(p.mean / p.sd) } else { 1.0 };
         let n = 200;
         let (x, d): (Vec<f64>, Vec<f64>) = (0..=n)
             .map(|k| {
                 let x = lo + (hi - lo) * k as f64 / n as f64;
-                (x, daf_evt::special::normal_pdf((x - p.mean) / p.sd) / (p.sd * norm))
+                let positive = param == Param::Sigma;
+                (x, daf_evt::prior::normal_prior_density(x, p.mean, p.sd, positive))
             })
             .unzip();
         chart = chart
@@ -404,36 +394,7 @@ pub struct ReturnLevelMark {
 /// `Var x = ∇ᵀ V ∇` over `(λ_u, σ, ξ)` with `V = diag(rate_variance, cov(σ, ξ))`
 /// (Coles 2001, §4.3.3).
 pub fn return_level_se(r: &ReturnLevelInput<'_>, m: f64) -> f64 {
-    let (s, xi, lam) = (r.sigma, r.xi, r.rate);
-    let l = (m * lam).ln();
-    let d_sigma = expm1_over(xi, l);
-    let d_xi = if (xi * l).abs() < 1e-6 {
-        // Series of d/dξ[(e^{ξl} − 1)/ξ] = l²/2 + ξl³/3 + …
-        s * l * l * (0.5 + xi * l / 3.0)
-    } else {
-        s * (xi * l * (xi * l).exp() - (xi * l).exp_m1()) / (xi * xi)
-    };
-    let d_lam = s * (xi * l).exp() / lam;
-    let var_lam = r.rate_variance.max(0.0);
-    let c = r.cov;
-    let v = d_lam * d_lam * var_lam
-        + d_sigma * d_sigma * c[0][0]
-        + 2.0 * d_sigma * d_xi * c[0][1]
-        + d_xi * d_xi * c[1][1];
-    v.max(0.0).sqrt()
-}
-
-/// The type-7 quantile of `v` (reordered in place): a selection, O(n), not a sort, since the
-/// return-level band needs three quantiles at each of 81 periods.
-fn quantile_select(v: &mut [f64], p: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let h = p * (v.len() - 1) as f64;
-    let i = h.floor() as usize;
-    let (_, &mut lo, right) = v.select_nth_unstable_by(i, f64::total_cmp);
-    let hi = right.iter().copied().min_by(f64::total_cmp).unwrap_or(lo);
-    lo + (h - i as f64) * (hi - lo)
+    daf_evt::pot_return_level_se(r.sigma, r.xi, r.rate, r.rate_variance, &r.cov, m)
 }
 
 /// Return levels against the return period (log axis): the MLE curve with its 95 % delta band,
@@ -488,9 +449,9 @@ pub fn return_level_panel(r: &ReturnLevelInput<'_>, var: &str) -> Chart {
                     .map(|&(s, x)| pot_level(r.threshold, s, x, ml_of(t)))
                     .filter(|v| v.is_finite()),
             );
-            lo.push(quantile_select(&mut levels, 0.025));
-            med.push(quantile_select(&mut levels, 0.5));
-            hi.push(quantile_select(&mut levels, 0.975));
+            lo.push(daf_evt::quantile_select(&mut levels, 0.025));
+            med.push(daf_evt::quantile_select(&mut levels, 0.5));
+            hi.push(daf_evt::quantile_select(&mut levels, 0.975));
         }
         top_level = max_finite(&hi);
         chart.push(

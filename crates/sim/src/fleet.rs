@@ -213,76 +213,9 @@ pub fn lookup(name: &str, key: &str) -> Result<&'static VehicleType, SimError> {
     })
 }
 
-/// The standard normal CDF `Φ(x) = ½ erfc(−x/√2)`, with the Chebyshev-fitted `erfc` of
-/// Numerical Recipes (`erfcc`, fractional error below 1.2e-7 everywhere).
-fn normal_cdf(x: f64) -> f64 {
-    let z = -x / std::f64::consts::SQRT_2;
-    let a = z.abs();
-    let t = 1.0 / (1.0 + 0.5 * a);
-    let poly = [
-        -1.26551223,
-        1.00002368,
-        0.37409196,
-        0.09678418,
-        -0.18628806,
-        0.27886807,
-        -1.13520398,
-        1.48851587,
-        -0.82215223,
-        0.17087277,
-    ]
-    .iter()
-    .rev()
-    .fold(0.0, |acc, c| c + t * acc);
-    let erfc = t * (-a * a + poly).exp();
-    0.5 * if z >= 0.0 { erfc } else { 2.0 - erfc }
-}
-
-/// The standard normal quantile `Φ⁻¹(p)`, `0 < p < 1`, by P. J. Acklam's rational
-/// approximations (relative error below 1.15e-9).
-// Duplicated in `daf_evt::special`: ARCHITECTURE.md forbids daf-sim ↔ daf-evt imports.
-fn normal_quantile(p: f64) -> f64 {
-    const A: [f64; 6] = [
-        -3.969683028665376e1,
-        2.209460984245205e2,
-        -2.759285104469687e2,
-        1.38357751867269e2,
-        -3.066479806614716e1,
-        2.506628277459239,
-    ];
-    const B: [f64; 5] = [
-        -5.447609879822406e1,
-        1.615858368580409e2,
-        -1.556989798598866e2,
-        6.680131188771972e1,
-        -1.328068155288572e1,
-    ];
-    const C: [f64; 6] = [
-        -7.784894002430293e-3,
-        -3.223964580411365e-1,
-        -2.400758277161838,
-        -2.549732539343734,
-        4.374664141464968,
-        2.938163982698783,
-    ];
-    const D: [f64; 4] =
-        [7.784695709041462e-3, 3.224671290700398e-1, 2.445134137142996, 3.754408661907416];
-    let horner = |c: &[f64], x: f64| c.iter().fold(0.0, |acc, &k| acc * x + k);
-    let tail = |q: f64| {
-        let r = (-2.0 * q.ln()).sqrt();
-        horner(&C, r) / (horner(&D, r) * r + 1.0)
-    };
-    const P_LOW: f64 = 0.02425;
-    if p < P_LOW {
-        tail(p)
-    } else if p > 1.0 - P_LOW {
-        -tail(1.0 - p)
-    } else {
-        let q = p - 0.5;
-        let r = q * q;
-        horner(&A, r) * q / (horner(&B, r) * r + 1.0)
-    }
-}
+// The truncation bounds use Numerical Recipes' `erfcc` (1.2e-7) and the draws Acklam's
+// quantile (1.15e-9): cheap, accurate far beyond a fleet's spread, and pinned by the results.
+use daf_num::{normal_cdf_approx as normal_cdf, normal_quantile_approx as normal_quantile};
 
 /// Axle kinds: per-wheel dynamic parameters.
 #[derive(Clone, Copy)]
@@ -421,19 +354,6 @@ mod tests {
         }
         assert!((find("truck_5").unwrap().params.gvw() - 41.2e3 * G).abs() < 1e-6);
         assert!(lookup("truck_9", "vehicle[0].model").is_err());
-    }
-
-    #[test]
-    fn normal_cdf_and_quantile_match_tables() {
-        // Abramowitz & Stegun Table 26.1 (10 digits): Φ(1), Φ(−3), Φ(2.5); quantiles 0.975,
-        // 0.999, 0.01. Tolerances: NR's erfcc is good to 1.2e-7 relative, Acklam's to 1.15e-9.
-        for (x, p) in [(1.0, 0.8413447461), (-3.0, 0.0013498980), (2.5, 0.9937903347)] {
-            assert!((normal_cdf(x) / p - 1.0).abs() < 2e-7, "Φ({x}) = {}", normal_cdf(x));
-        }
-        for (p, x) in [(0.975, 1.959963985), (0.999, 3.090232306), (0.01, -2.326347874)] {
-            assert!((normal_quantile(p) / x - 1.0).abs() < 2e-9, "Φ⁻¹({p})");
-        }
-        assert_eq!(normal_quantile(0.5), 0.0);
     }
 
     #[test]

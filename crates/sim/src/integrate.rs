@@ -33,50 +33,9 @@ pub enum Integrator {
     },
 }
 
-/// Newmark's average-acceleration rule (γ = 1/2, β = 1/4) for a step `dt`: its constants and
-/// the end-of-step rates from the end-of-step displacement, shared by the bridge and the
-/// simple vehicles so that the rule is written once.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Newmark {
-    /// `4/dt²`: the mass factor of the effective stiffness.
-    pub c0: f64,
-    /// `2/dt`: the damping factor.
-    pub c1: f64,
-    /// `4/dt`.
-    pub c2: f64,
-}
-
-impl Newmark {
-    /// The constants for step `dt` (s).
-    #[inline]
-    pub fn new(dt: f64) -> Self {
-        Self { c0: 4.0 / (dt * dt), c1: 2.0 / dt, c2: 4.0 / dt }
-    }
-
-    /// End-of-step rate `v₁ = (2/dt)(u₁ − u₀) − v₀`.
-    #[inline]
-    pub fn velocity(&self, u1: f64, u0: f64, v0: f64) -> f64 {
-        self.c1 * (u1 - u0) - v0
-    }
-
-    /// End-of-step acceleration `a₁ = (4/dt²)(u₁ − u₀) − (4/dt) v₀ − a₀`.
-    #[inline]
-    pub fn acceleration(&self, u1: f64, u0: f64, v0: f64, a0: f64) -> f64 {
-        self.c0 * (u1 - u0) - self.c2 * v0 - a0
-    }
-
-    /// The committed state's share of the effective load, per unit mass: `c0 u + c2 v + a`.
-    #[inline]
-    pub fn inertia_history(&self, u: f64, v: f64, a: f64) -> f64 {
-        self.c0 * u + self.c2 * v + a
-    }
-
-    /// The same per unit damping: `c1 u + v`.
-    #[inline]
-    pub fn damping_history(&self, u: f64, v: f64) -> f64 {
-        self.c1 * u + v
-    }
-}
+/// Newmark's average-acceleration rule (γ = 1/2, β = 1/4), shared by the bridge and the simple
+/// vehicles; it lives in `daf-num`, the crate under both `daf-sim` and `daf-evt`.
+pub use daf_num::Newmark;
 
 /// Deck state at a point at the end of a trial step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

@@ -303,7 +303,7 @@ pub struct Eigen {
 pub fn generalized_eigen(k: &DenseSym, m: &DenseSym) -> Result<Eigen, &'static str> {
     let n = k.n;
     assert_eq!(m.n, n, "K and M of different orders");
-    let l = dense_cholesky(m).ok_or("mass matrix is not positive definite")?;
+    let l = daf_num::cholesky_row_major(&m.a, m.n).ok_or("mass matrix is not positive definite")?;
     // A = L⁻¹ K L⁻ᵀ: first B = L⁻¹ K (forward substitution per column), then A = L⁻¹ Bᵀ.
     let mut b = k.a.clone();
     forward_columns(&l, n, &mut b);
@@ -326,29 +326,6 @@ pub fn generalized_eigen(k: &DenseSym, m: &DenseSym) -> Result<Eigen, &'static s
         }
     }
     Ok(Eigen { values: sorted_values, vectors })
-}
-
-/// Dense Cholesky, lower factor row-major; `None` when not positive definite.
-fn dense_cholesky(m: &DenseSym) -> Option<Vec<f64>> {
-    let n = m.n;
-    let mut l = vec![0.0; n * n];
-    for i in 0..n {
-        for j in 0..=i {
-            let mut s = m.a[i * n + j];
-            for k in 0..j {
-                s -= l[i * n + k] * l[j * n + k];
-            }
-            if i == j {
-                if s <= 0.0 || !s.is_finite() {
-                    return None;
-                }
-                l[i * n + i] = s.sqrt();
-            } else {
-                l[i * n + j] = s / l[j * n + j];
-            }
-        }
-    }
-    Some(l)
 }
 
 /// Replace every column `x` of the row-major `n × n` matrix `x` by `L⁻¹ x`.

@@ -479,7 +479,7 @@ impl ProfileGenerator {
                         c[i * nt + j] = isotropic_coherence(nk, b);
                     }
                 }
-                cholesky_psd(&mut c, nt);
+                daf_num::cholesky_psd(&mut c, nt);
                 mix.extend_from_slice(&c);
             }
         }
@@ -568,30 +568,6 @@ pub fn generate<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<RoadProfile, SimError> {
     Ok(ProfileGenerator::new(spec, x_start, length)?.sample(rng))
-}
-
-/// In-place lower Cholesky factor of a symmetric positive semi-definite matrix (row-major,
-/// upper part zeroed). A pivot that round-off makes ≤ 0 (coherence → 1 at long wavelengths
-/// makes the matrix nearly singular) gives a zero column, the factor of the nearest PSD matrix.
-fn cholesky_psd(a: &mut [f64], n: usize) {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        let ljj = if d > 1e-14 { d.sqrt() } else { 0.0 };
-        a[j * n + j] = ljj;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = if ljj > 0.0 { s / ljj } else { 0.0 };
-        }
-        for k in j + 1..n {
-            a[j * n + k] = 0.0;
-        }
-    }
 }
 
 /// Twiddle factors `e^{+2πik/N}`, `k < N/2`, each from a direct cos/sin (not a running

@@ -473,8 +473,7 @@ impl RigidBodyVehicle {
         if self.cache.dt == dt {
             return;
         }
-        let a0 = 4.0 / (dt * dt);
-        let a1 = 2.0 / dt;
+        let daf_num::Newmark { c0: a0, c1: a1, c2: a2 } = daf_num::Newmark::new(dt);
         let mut kbb = [[0.0; 3]; 3];
         for (i, row) in kbb.iter_mut().enumerate() {
             row[i] = a0 * self.mb[i];
@@ -504,8 +503,7 @@ impl RigidBodyVehicle {
         // it is positive definite for any dt > 0. Should round-off still defeat the inverse,
         // NaN makes the step's forces non-finite, which the solver reports as divergence.
         let s_inv_all = inv3(&s).unwrap_or([[f64::NAN; 3]; 3]);
-        self.cache =
-            StepCache { dt, a0, a1, a2: 4.0 / dt, kbb, s_inv_all, ksh, d_on, d_off, kd_on };
+        self.cache = StepCache { dt, a0, a1, a2, kbb, s_inv_all, ksh, d_on, d_off, kd_on };
         self.base.ready = false;
     }
 

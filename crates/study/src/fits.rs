@@ -2,7 +2,9 @@
 //! location × DAF measure, each with its own MCMC seed from the master seed and its identity.
 //! A fit that cannot be made (too few exceedances) is recorded as skipped with its reason.
 
-use daf_evt::{EvtError, McmcOptions, PotFit, PotOptions, PriorSpec, ThresholdSpec, fit_pot};
+use daf_evt::{
+    EvtError, McmcOptions, Names, Param, PotFit, PotOptions, PriorSpec, ThresholdSpec, fit_pot,
+};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -367,10 +369,9 @@ fn fit_one(sc: &Scenario, data: &[f64], seed: u64) -> Result<FitOutcome, StudyEr
     match fit_pot(data, &pot_options(sc, seed)) {
         Ok(fit) => Ok(FitOutcome::Fitted { fit: Box::new(fit) }),
         Err(e) if is_data_limit(&e) => Ok(FitOutcome::Skipped { reason: skip_reason(&e) }),
-        Err(EvtError::InvalidParameter { name, reason }) => Err(StudyError::Scenario {
-            key: format!("fit.{}", name.replace('-', "_")),
-            reason: skip_reason_text(&reason),
-        }),
+        Err(EvtError::InvalidParameter { param, reason }) => {
+            Err(StudyError::Scenario { key: FitKeys.key(param), reason: reason.render(&FitKeys) })
+        }
         Err(e) => Err(e.into()),
     }
 }
@@ -384,9 +385,10 @@ fn is_data_limit(e: &EvtError) -> bool {
         // Too few values or exceedances; a period below a threshold whose rate the data set
         // (a value or automatic threshold: quantile thresholds are checked up front); a prior
         // built from the data's own MLE that excludes it.
-        EvtError::InvalidParameter { name, .. } => {
-            matches!(name.as_str(), "data" | "exceedances" | "periods" | "prior")
+        EvtError::InvalidParameter { param, .. } => {
+            matches!(param, Param::Data | Param::Exceedances | Param::Periods | Param::Prior)
         }
+        _ => false,
     }
 }
 
@@ -397,7 +399,7 @@ fn skip_reason(e: &EvtError) -> String {
         EvtError::TooFewExceedances { .. } => {
             " (raise `study.samples` for more data, or lower `fit.threshold` for more exceedances)"
         }
-        EvtError::InvalidParameter { name, .. } if name == "data" || name == "exceedances" => {
+        EvtError::InvalidParameter { param: Param::Data | Param::Exceedances, .. } => {
             " (raise `study.samples`)"
         }
         EvtError::NoConvergence { .. } => {
@@ -405,29 +407,37 @@ fn skip_reason(e: &EvtError) -> String {
         }
         _ => "",
     };
-    format!("{}{hint}", skip_reason_text(&e.to_string()))
+    let text = match e {
+        EvtError::InvalidParameter { param, reason } => {
+            format!("invalid `{}`: {}", FitKeys.key(*param), reason.render(&FitKeys))
+        }
+        e => e.to_string(),
+    };
+    format!("{text}{hint}")
 }
 
-fn skip_reason_text(r: &str) -> String {
-    option_names_to_keys(r).replace("`periods`", "`fit.periods`")
-}
+/// The engine's parameters named as this file's `[fit]` keys (`Param::BurnIn` → `fit.burn_in`),
+/// so a message about a scenario names what the user wrote.
+pub struct FitKeys;
 
-/// `daf fit`'s option names in an engine message (`--burn-in`) as this file's keys
-/// (`fit.burn_in`), so a message about a scenario names what the user wrote.
-pub fn option_names_to_keys(r: &str) -> String {
-    let mut s = r.to_string();
-    for (opt, key) in [
-        ("--min-exceedances", "fit.min_exceedances"),
-        ("--prior-scale", "fit.prior_scale"),
-        ("--per-period", "fit.per_period"),
-        ("--iterations", "fit.iterations"),
-        ("--burn-in", "fit.burn_in"),
-        ("--chains", "fit.chains"),
-        ("--thin", "fit.thin"),
-    ] {
-        s = s.replace(opt, key);
+impl FitKeys {
+    /// The key of `p` (`fit.burn_in`); the data and the prior as a whole have no key and keep
+    /// the engine's name.
+    pub fn key(&self, p: Param) -> String {
+        match p {
+            Param::Data | Param::Exceedances | Param::Prior | Param::Blocks => p.name().to_string(),
+            p => format!("fit.{}", p.name()),
+        }
     }
-    s
+}
+
+impl Names for FitKeys {
+    fn name(&self, p: Param) -> String {
+        self.key(p)
+    }
+    fn setting(&self, p: Param, value: &str) -> String {
+        format!("`{} = \"{value}\"`", self.key(p))
+    }
 }
 
 /// `fits.json` text: `{"fits": [...]}` with a final newline; no timings or paths, so an unsharded

@@ -9,6 +9,7 @@
 pub mod analysis;
 pub mod checkpoint;
 pub mod codes;
+pub mod csv_io;
 pub mod deck;
 pub mod error;
 pub mod fits;

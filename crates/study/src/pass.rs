@@ -514,13 +514,11 @@ pub fn parse_profile_csv(text: &str, origin: &str) -> Result<RoadProfile, StudyE
     let origin = origin.to_string();
     let data_err =
         |line: usize, reason: String| StudyError::Data { origin: origin.clone(), line, reason };
-    let mut rows = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim()))
-        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let records =
+        crate::csv_io::csv_records_with(text, Some(b'#')).map_err(|(line, e)| data_err(line, e))?;
+    let mut rows = records.into_iter().filter(|(_, r)| !r.iter().all(str::is_empty));
     let (hline, header) = rows.next().ok_or_else(|| data_err(1, "empty profile file".into()))?;
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let names: Vec<&str> = header.iter().collect();
     let col = |name: &str| {
         names.iter().position(|n| *n == name).ok_or_else(|| {
             data_err(hline, format!("missing column `{name}` (need x_m,left_m,right_m)"))
@@ -529,7 +527,7 @@ pub fn parse_profile_csv(text: &str, origin: &str) -> Result<RoadProfile, StudyE
     let idx = [col("x_m")?, col("left_m")?, col("right_m")?];
     let (mut x, mut left, mut right) = (Vec::new(), Vec::new(), Vec::new());
     for (line, l) in rows {
-        let fields: Vec<&str> = l.split(',').map(str::trim).collect();
+        let fields: Vec<&str> = l.iter().collect();
         let mut v = [0.0; 3];
         for (k, &c) in idx.iter().enumerate() {
             let f = fields

@@ -3,7 +3,7 @@
 //! the scenario's order, sample, fraction, girders before the section), floats written with Rust's `{}` so a re-read gives the same value and
 //! two runs can be compared byte for byte.
 
-use std::fmt::Write as _;
+use crate::csv_io::{Num, csv_records, csv_text};
 
 use crate::StudyError;
 use crate::physics::SampleResult;
@@ -134,52 +134,53 @@ pub fn sort_rows(rows: &mut [SampleRow], classes: &[String]) {
 
 /// `samples.csv` text.
 pub fn to_csv(rows: &[SampleRow]) -> String {
-    let mut s = String::with_capacity(rows.len() * 160 + HEADER.len() + 1);
-    s.push_str(HEADER);
-    s.push('\n');
-    for r in rows {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.class,
-            r.sample,
-            r.fraction,
-            r.x_m,
-            girder_text(r.girder),
-            u8::from(r.governing),
-            r.d_max_m,
-            r.s_max_m,
-            r.dd_max_m,
-            r.daf,
-            r.daf_n,
-            r.vehicles,
-            r.max_on_span,
-            r.heaviest_gvw_kn,
-            r.heaviest_lane,
-            r.contact_losses
-        );
-    }
-    s
+    let names: Vec<&str> = HEADER.split(',').collect();
+    csv_text(
+        &names,
+        rows.iter().map(|r| {
+            (
+                &r.class,
+                r.sample,
+                Num(r.fraction),
+                Num(r.x_m),
+                girder_text(r.girder),
+                u8::from(r.governing),
+                Num(r.d_max_m),
+                Num(r.s_max_m),
+                Num(r.dd_max_m),
+                Num(r.daf),
+                Num(r.daf_n),
+                r.vehicles,
+                r.max_on_span,
+                Num(r.heaviest_gvw_kn),
+                r.heaviest_lane,
+                r.contact_losses,
+            )
+        }),
+    )
 }
 
 /// Parse `samples.csv` text; errors name the file, line and column.
 pub fn from_csv(text: &str, origin: &str) -> Result<Vec<SampleRow>, StudyError> {
     let err =
         |line: usize, reason: String| StudyError::Data { origin: origin.to_string(), line, reason };
-    let mut lines = text.lines();
-    match lines.next() {
-        Some(h) if h.trim_end() == HEADER => {}
-        Some(h) => return Err(err(1, format!("header `{h}` is not `{HEADER}`"))),
+    let names: Vec<&str> = HEADER.split(',').collect();
+    let records = csv_records(text).map_err(|(line, e)| err(line, e))?;
+    let mut records = records.into_iter();
+    match records.next() {
+        Some((_, h)) if h.iter().eq(names.iter().copied()) => {}
+        Some((_, h)) => {
+            let h = h.iter().collect::<Vec<_>>().join(",");
+            return Err(err(1, format!("header `{h}` is not `{HEADER}`")));
+        }
         None => return Err(err(1, "empty file".into())),
     }
-    let names: Vec<&str> = HEADER.split(',').collect();
     let mut rows = Vec::new();
-    for (i, line) in lines.enumerate() {
-        let n = i + 2;
-        if line.trim().is_empty() {
+    for (n, rec) in records {
+        if rec.iter().all(str::is_empty) {
             continue;
         }
-        let f: Vec<&str> = line.split(',').collect();
+        let f: Vec<&str> = rec.iter().collect();
         if f.len() != names.len() {
             return Err(err(n, format!("{} fields, expected {}", f.len(), names.len())));
         }

@@ -339,8 +339,8 @@ impl Scenario {
         }
         // The engine's own checks of the sampler settings (e.g. at least 8 draws kept per chain).
         crate::fits::pot_options(self, 0).mcmc.validate().map_err(|e| match &e {
-            daf_evt::EvtError::InvalidParameter { name, .. } => {
-                bad(&format!("fit.{}", name.replace('-', "_")), evt_reason(&e))
+            daf_evt::EvtError::InvalidParameter { param, .. } => {
+                bad(&crate::fits::FitKeys.key(*param), evt_reason(&e))
             }
             _ => bad("fit", e.to_string()),
         })?;
@@ -383,14 +383,13 @@ impl Scenario {
     }
 }
 
-/// The reason of an engine error without its `invalid `name`:` prefix, with the engine's
-/// command-line option names (`--iterations`) turned into this file's keys.
+/// The reason of an engine error without its `invalid `name`:` prefix, naming parameters as
+/// this file's keys (`fit.iterations`).
 fn evt_reason(e: &daf_evt::EvtError) -> String {
-    let r = match e {
-        daf_evt::EvtError::InvalidParameter { reason, .. } => reason.clone(),
+    match e {
+        daf_evt::EvtError::InvalidParameter { reason, .. } => reason.render(&crate::fits::FitKeys),
         other => other.to_string(),
-    };
-    crate::fits::option_names_to_keys(&r)
+    }
 }
 
 /// A TOML error as one line naming the key (`table.key`, arrays of tables indexed:

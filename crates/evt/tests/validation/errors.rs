@@ -1,6 +1,6 @@
 //! Bad inputs give structured errors naming the option or value, never a panic.
 
-use daf_evt::{EvtError, McmcOptions, PotOptions, PriorSpec, ThresholdSpec, fit_pot};
+use daf_evt::{EvtError, McmcOptions, Param, PotOptions, PriorSpec, ThresholdSpec, fit_pot};
 
 fn data() -> Vec<f64> {
     crate::common::gpd_sample(200, 1.0, 0.1, 1, 0)
@@ -29,16 +29,16 @@ fn nan_and_short_data() {
 fn bad_options_name_the_option() {
     let d = data();
     let q = ThresholdSpec::Quantile(0.8);
-    let cases: Vec<(PotOptions, &str)> = vec![
-        (PotOptions { threshold: q, periods: vec![2.0], ..PotOptions::default() }, "periods"),
-        (PotOptions { threshold: q, per_period: 0.0, ..PotOptions::default() }, "per-period"),
+    let cases: Vec<(PotOptions, Param)> = vec![
+        (PotOptions { threshold: q, periods: vec![2.0], ..PotOptions::default() }, Param::Periods),
+        (PotOptions { threshold: q, per_period: 0.0, ..PotOptions::default() }, Param::PerPeriod),
         (
             PotOptions {
                 threshold: q,
                 mcmc: McmcOptions { burn_in: 30_000, ..McmcOptions::default() },
                 ..PotOptions::default()
             },
-            "burn-in",
+            Param::BurnIn,
         ),
         (
             PotOptions {
@@ -46,7 +46,7 @@ fn bad_options_name_the_option() {
                 mcmc: McmcOptions { chains: 0, ..McmcOptions::default() },
                 ..PotOptions::default()
             },
-            "chains",
+            Param::Chains,
         ),
         (
             PotOptions {
@@ -54,12 +54,13 @@ fn bad_options_name_the_option() {
                 prior: PriorSpec::MleInformed { scale: -1.0 },
                 ..PotOptions::default()
             },
-            "prior-scale",
+            Param::PriorScale,
         ),
     ];
     for (opts, name) in cases {
         let e = fit_pot(&d, &opts).unwrap_err();
         assert!(e.is_bad_input(), "{e}");
-        assert!(e.to_string().contains(name), "{name}: {e}");
+        assert_eq!(e.param(), Some(name), "{name}: {e}");
+        assert!(e.to_string().contains(&format!("`{}`", name.name())), "{name}: {e}");
     }
 }

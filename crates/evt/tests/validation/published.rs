@@ -35,7 +35,7 @@ fn coles_rainfall_at_u_30() {
         assert!((got - want).abs() < 5e-5, "cov {:?}", f.cov);
     }
     assert!((-f.loglik - 485.1).abs() < 0.05, "ℓ {}", f.loglik);
-    assert_eq!(f.se_method, "observed information");
+    assert_eq!(f.se_method, daf_evt::SeMethod::ObservedInformation);
 
     // The 100-year return level with 365 observations a year: Coles prints 106.3.
     let rate = 152.0 / 17_531.0;

@@ -58,7 +58,7 @@ fn tied_exceedances_fall_back_with_a_warning() {
     for spec in [ThresholdSpec::Value(0.5), ThresholdSpec::Quantile(0.3), ThresholdSpec::Auto] {
         let fit = check_fit(&data, &at(spec));
         assert_eq!(fit.n_exceed, 50);
-        assert!(fit.mle.se_method.starts_with("fallback"), "{:?}", fit.mle);
+        assert_eq!(fit.mle.se_method, daf_evt::SeMethod::ProfileFallback, "{:?}", fit.mle);
         assert!(
             fit.warnings.iter().any(|w| w.contains("not positive definite")),
             "{:?}",
@@ -170,7 +170,8 @@ fn a_prior_that_excludes_the_likelihood_is_bad_input() {
     let opts = PotOptions { threshold: ThresholdSpec::Value(0.0), prior, ..PotOptions::default() };
     let e = fit_pot(&y, &opts).unwrap_err();
     assert!(matches!(e, EvtError::InvalidParameter { .. }), "{e:?}");
-    assert!(e.to_string().contains("--prior-sigma-sd"), "{e}");
+    assert_eq!(e.param(), Some(daf_evt::Param::Prior), "{e}");
+    assert!(e.to_string().contains("`prior_sigma_sd`"), "{e}");
     // A tiny sd at a mean inside the support is a legitimate, very strong prior: the sampler
     // starts at the prior mean and σ stays there.
     let prior = PriorSpec::Normal { sigma_mean: 1.0, sigma_sd: 1e-200, xi_mean: 0.1, xi_sd: 1.0 };

@@ -205,17 +205,6 @@ fn return_level_curve_passes_through_the_threshold_and_the_marks() {
 }
 
 #[test]
-fn quantile_select_is_type_7() {
-    // Type 7 on 1..=10 (R's default): q(0.025) = 1 + 0.225 = 1.225, q(0.5) = 5.5, q(0.975) = 9.775.
-    let mut v: Vec<f64> = [7.0, 3.0, 10.0, 1.0, 5.0, 9.0, 2.0, 8.0, 4.0, 6.0].to_vec();
-    for (p, want) in [(0.025, 1.225), (0.5, 5.5), (0.975, 9.775), (0.0, 1.0), (1.0, 10.0)] {
-        assert!((quantile_select(&mut v, p) - want).abs() < 1e-12, "p = {p}");
-    }
-    assert!(quantile_select(&mut [], 0.5).is_nan());
-    assert_eq!(quantile_select(&mut [3.0], 0.9), 3.0);
-}
-
-#[test]
 fn sig4_formats_four_significant_digits() {
     assert_eq!(sig4(1.25432), "1.254");
     assert_eq!(sig4(0.0123456), "0.01235");
