@@ -155,13 +155,12 @@ enum Method {
 
 /// Check every option (issue 13: before any expensive work, so a typo costs nothing).
 fn plan(a: &Args) -> Result<Plan> {
-    let mcmc = McmcOptions {
-        chains: a.chains,
-        iterations: a.iterations,
-        burn_in: a.burn_in,
-        thin: a.thin,
-        seed: a.seed,
-    };
+    let mcmc = McmcOptions::default()
+        .chains(a.chains)
+        .iterations(a.iterations)
+        .burn_in(a.burn_in)
+        .thin(a.thin)
+        .seed(a.seed);
     mcmc.validate().map_err(option_error)?;
     if a.bootstrap > MAX_BOOTSTRAP {
         return Err(bad_input(format!(
@@ -241,14 +240,13 @@ fn plan(a: &Args) -> Result<Plan> {
                 (a.per_period.unwrap_or(1.0), if timed { "years" } else { "blocks" })
             }
         };
-        let opts = BmOptions {
-            prior,
-            mcmc,
-            periods: a.periods.clone(),
-            per_period,
-            period_unit: unit.into(),
-            bootstrap: a.bootstrap,
-        };
+        let opts = BmOptions::default()
+            .prior(prior)
+            .mcmc(mcmc)
+            .periods(a.periods.clone())
+            .per_period(per_period)
+            .period_unit(unit.into())
+            .bootstrap(a.bootstrap);
         opts.validate().map_err(option_error)?;
         daf_evt::bm::check_bm_periods(&opts.periods, opts.per_period).map_err(option_error)?;
         if let GevPriorSpec::Normal { mu, sigma, xi } = prior {
@@ -301,17 +299,16 @@ fn plan(a: &Args) -> Result<Plan> {
         None => None,
         Some(r) => Some(parse_run(r, timed)?),
     };
-    let opts = PotOptions {
-        threshold,
-        min_exceedances: a.min_exceedances,
-        prior,
-        mcmc,
-        periods: a.periods.clone(),
-        per_period: a.per_period.unwrap_or(1.0),
-        bootstrap: a.bootstrap,
-        mrl_points: 50,
-        decluster,
-    };
+    let opts = PotOptions::default()
+        .threshold(threshold)
+        .min_exceedances(a.min_exceedances)
+        .prior(prior)
+        .mcmc(mcmc)
+        .periods(a.periods.clone())
+        .per_period(a.per_period.unwrap_or(1.0))
+        .bootstrap(a.bootstrap)
+        .mrl_points(50)
+        .decluster(decluster);
     Ok(Plan { method: Method::Pot(opts), time_unit })
 }
 

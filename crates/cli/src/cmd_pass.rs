@@ -1,11 +1,11 @@
 //! `daf pass`: one deterministic crossing (docs/bridge.md). Reads the scenario, runs it, writes
 //! `history.csv` and `summary.json` into `--out`.
 
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
+use daf_study::csv_io::{Num, csv_writer};
 use daf_study::pass::{PassResult, PassScenario, run_pass};
 
 use crate::exit::bad_input;
@@ -68,7 +68,8 @@ pub fn run(args: Args) -> Result<()> {
 fn write_history(path: &Path, result: &PassResult, girders: Option<&[usize]>) -> Result<()> {
     let r = &result.response;
     let mut f = AtomicFile::create(path)?;
-    let mut line = String::from("t_s");
+    let err = || format!("cannot write {}", path.display());
+    let mut header = vec!["t_s".to_string()];
     let cols: Vec<usize> = (0..r.fractions.len())
         .filter(|&k| match (r.girder.get(k).copied().flatten(), girders) {
             (None, _) | (Some(_), None) => true,
@@ -78,21 +79,24 @@ fn write_history(path: &Path, result: &PassResult, girders: Option<&[usize]>) ->
     for &k in &cols {
         let fr = r.fractions[k];
         match r.girder.get(k).copied().flatten() {
-            Some(j) => write!(line, ",dyn_m_g{j}_{fr:.3},sta_m_g{j}_{fr:.3}"),
-            None => write!(line, ",dyn_m_{fr:.3},sta_m_{fr:.3}"),
+            Some(j) => {
+                header.extend([format!("dyn_m_g{j}_{fr:.3}"), format!("sta_m_g{j}_{fr:.3}")])
+            }
+            None => header.extend([format!("dyn_m_{fr:.3}"), format!("sta_m_{fr:.3}")]),
         }
-        .expect("write to String");
     }
-    line.push('\n');
-    f.write_all(line.as_bytes()).with_context(|| format!("cannot write {}", path.display()))?;
-    for (i, t) in r.t_s.iter().enumerate() {
-        line.clear();
-        write!(line, "{t}").expect("write to String");
+    let names: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut w = csv_writer(&mut f, &names).with_context(err)?;
+    let mut row = Vec::with_capacity(1 + 2 * cols.len());
+    for (i, &t) in r.t_s.iter().enumerate() {
+        row.clear();
+        row.push(Num(t));
         for &k in &cols {
-            write!(line, ",{},{}", r.dynamic_m[k][i], r.static_m[k][i]).expect("write to String");
+            row.extend([Num(r.dynamic_m[k][i]), Num(r.static_m[k][i])]);
         }
-        line.push('\n');
-        f.write_all(line.as_bytes()).with_context(|| format!("cannot write {}", path.display()))?;
+        w.serialize(&row).with_context(err)?;
     }
+    w.flush().with_context(err)?;
+    drop(w);
     f.finish()
 }

@@ -1,7 +1,6 @@
 //! `daf roughness`: write one ISO 8608 road profile (one lane's left and right wheel paths) as
 //! CSV `x_m,left_m,right_m`, metres, elevation up.
 
-use std::io::{BufWriter, Write};
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -110,10 +109,10 @@ pub fn run(a: Args) -> Result<()> {
     let (left, right) = (profile.track(0), profile.track(1));
     let mut f = AtomicFile::create(&a.out)?;
     {
-        let mut w = BufWriter::new(&mut f);
-        w.write_all(b"x_m,left_m,right_m\n")?;
+        use daf_study::csv_io::{Num, csv_writer};
+        let mut w = csv_writer(&mut f, &["x_m", "left_m", "right_m"])?;
         for i in 0..profile.len() {
-            writeln!(w, "{},{},{}", profile.x(i), left[i], right[i])?;
+            w.serialize((Num(profile.x(i)), Num(left[i]), Num(right[i])))?;
         }
         w.flush()?;
     }

@@ -294,38 +294,38 @@ fn run_sample(a: RunArgs) -> Result<()> {
 
 /// `trajectories.csv` (one row per vehicle and knot) and `vehicles.csv` (one row per vehicle).
 fn csv_tables(traffic: &daf_sim::traffic::Traffic, sample: &TrafficSample) -> (String, String) {
-    let mut tr = String::from("vehicle,class,lane,t_s,x_m,v_m_per_s\n");
-    let mut ve = String::from(
-        "vehicle,class,lane,length_m,front_overhang_m,cells,x_at_start_m,x_at_end_m\n",
-    );
+    use daf_study::csv_io::{Num, csv_text};
+    let mut tr = Vec::new();
+    let mut ve = Vec::new();
     for v in &sample.vehicles {
         let class = &traffic.classes[v.class];
         if let Some((t, x)) = v.trajectory.knots() {
             for (&tk, &xk) in t.iter().zip(x) {
-                let _ = writeln!(
-                    tr,
-                    "{},{},{},{},{},{}",
-                    v.id,
-                    class.name,
-                    v.lane,
-                    tk,
-                    xk,
-                    v.trajectory.speed(tk)
-                );
+                let speed = v.trajectory.speed(tk);
+                tr.push((v.id, class.name.as_str(), v.lane, Num(tk), Num(xk), Num(speed)));
             }
         }
-        let _ = writeln!(
-            ve,
-            "{},{},{},{},{},{},{},{}",
+        ve.push((
             v.id,
-            class.name,
+            class.name.as_str(),
             v.lane,
-            class.length,
-            class.front_overhang,
+            Num(class.length),
+            Num(class.front_overhang),
             class.cells,
-            v.trajectory.position(0.0),
-            v.trajectory.position(sample.duration)
-        );
+            Num(v.trajectory.position(0.0)),
+            Num(v.trajectory.position(sample.duration)),
+        ));
     }
-    (tr, ve)
+    let tr_header = ["vehicle", "class", "lane", "t_s", "x_m", "v_m_per_s"];
+    let ve_header = [
+        "vehicle",
+        "class",
+        "lane",
+        "length_m",
+        "front_overhang_m",
+        "cells",
+        "x_at_start_m",
+        "x_at_end_m",
+    ];
+    (csv_text(&tr_header, tr), csv_text(&ve_header, ve))
 }

@@ -18,11 +18,9 @@ fn study_like() -> Vec<f64> {
 }
 
 fn opts(chains: usize, iterations: usize) -> PotOptions {
-    PotOptions {
-        threshold: ThresholdSpec::Value(1.26),
-        mcmc: McmcOptions { chains, iterations, burn_in: iterations / 4, ..McmcOptions::default() },
-        ..PotOptions::default()
-    }
+    PotOptions::default()
+        .threshold(ThresholdSpec::Value(1.26))
+        .mcmc(McmcOptions::default().chains(chains).iterations(iterations).burn_in(iterations / 4))
 }
 
 /// The goal: the whole fit, 4 chains × 20 000 iterations, 200 values (40 exceedances).
@@ -55,7 +53,7 @@ fn mcmc_only_20000_sweeps(b: divan::Bencher) {
         se_sigma: mle.se_sigma,
         se_xi: mle.se_xi,
     };
-    let o = McmcOptions { chains: 1, iterations: 20_000, burn_in: 5_000, ..McmcOptions::default() };
+    let o = McmcOptions::default().chains(1).iterations(20_000).burn_in(5_000);
     b.bench(|| daf_evt::mcmc::sample(divan::black_box(&y), &prior, &start, &o).unwrap());
 }
 
@@ -70,7 +68,7 @@ fn log_likelihood_40(b: divan::Bencher) {
 #[divan::bench(sample_count = 3)]
 fn fit_pot_auto_threshold(b: divan::Bencher) {
     let data = study_like();
-    let o = PotOptions { threshold: ThresholdSpec::Auto, ..opts(4, 20_000) };
+    let o = opts(4, 20_000).threshold(ThresholdSpec::Auto);
     b.bench(|| fit_pot(divan::black_box(&data), &o).unwrap());
 }
 

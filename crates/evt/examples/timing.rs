@@ -34,7 +34,7 @@ fn main() {
     let _ = diagnose(&refs);
     eprintln!("diagnose {:?}", t.elapsed());
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let o = PotOptions { threshold: ThresholdSpec::Value(1.26), ..PotOptions::default() };
+    let o = PotOptions::default().threshold(ThresholdSpec::Value(1.26));
     let t = Instant::now();
     pool.install(|| fit_pot(&v, &o).unwrap());
     eprintln!("fit_pot 1 thread {:?}", t.elapsed());
@@ -42,11 +42,9 @@ fn main() {
     fit_pot(&v, &o).unwrap();
     eprintln!("fit_pot {:?}", t.elapsed());
     for chains in [1, 2, 4] {
-        let o = PotOptions {
-            threshold: ThresholdSpec::Value(1.26),
-            mcmc: McmcOptions { chains, ..McmcOptions::default() },
-            ..PotOptions::default()
-        };
+        let o = PotOptions::default()
+            .threshold(ThresholdSpec::Value(1.26))
+            .mcmc(McmcOptions::default().chains(chains));
         let t = Instant::now();
         pool.install(|| fit_pot(&v, &o).unwrap());
         eprintln!("fit_pot 1 thread, {chains} chain(s): {:?}", t.elapsed());

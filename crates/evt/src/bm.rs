@@ -549,8 +549,10 @@ pub fn bm_upper_bound(mle: &GevMle, draws: &[[f64; 3]]) -> GevUpperBound {
     }
 }
 
-/// Options of [`fit_bm`]. `Default` is `daf fit --method bm`'s defaults.
+/// Options of [`fit_bm`]. `Default` is `daf fit --method bm`'s defaults; change fields with the
+/// setters (`BmOptions::default().periods(vec![50.0])`).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct BmOptions {
     /// The prior (default MLE-informed, scale 1).
     pub prior: GevPriorSpec,
@@ -565,6 +567,15 @@ pub struct BmOptions {
     /// Parametric-bootstrap replicates for the KS/AD p-values (default 0: off).
     pub bootstrap: usize,
 }
+
+crate::error::setters!(BmOptions {
+    prior: GevPriorSpec,
+    mcmc: McmcOptions,
+    periods: Vec<f64>,
+    per_period: f64,
+    period_unit: String,
+    bootstrap: usize,
+});
 
 impl Default for BmOptions {
     fn default() -> Self {

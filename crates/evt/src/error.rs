@@ -218,6 +218,24 @@ impl fmt::Display for Reason {
     }
 }
 
+/// Builder-style setters for an options struct, one per field (`opts.chains(8)`): the structs
+/// are `#[non_exhaustive]`, so other crates start from `Default` and set what they change.
+macro_rules! setters {
+    ($t:ty { $($field:ident: $ty:ty),* $(,)? }) => {
+        impl $t {
+            $(
+                #[doc = concat!("Set `", stringify!($field), "`.")]
+                #[must_use]
+                pub fn $field(mut self, v: $ty) -> Self {
+                    self.$field = v;
+                    self
+                }
+            )*
+        }
+    };
+}
+pub(crate) use setters;
+
 /// A [`Reason`] from pieces: text (`&str`, `String`) and [`Param`]s, e.g.
 /// `reason!(format!("{n} is not below "), Param::Iterations)`.
 macro_rules! reason {

@@ -23,8 +23,10 @@ pub const MAX_KEPT_DRAWS: usize = 100_000_000;
 /// The most chains (each runs a burn-in of its own and is a rayon task).
 pub const MAX_CHAINS: usize = 10_000;
 
-/// MCMC settings.
+/// MCMC settings. `Default` is `daf fit`'s; change fields with the setters
+/// (`McmcOptions::default().chains(8)`).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct McmcOptions {
     /// Number of chains (`--chains`, default 4).
     pub chains: usize,
@@ -37,6 +39,14 @@ pub struct McmcOptions {
     /// Master seed (`--seed`, default 1).
     pub seed: u64,
 }
+
+crate::error::setters!(McmcOptions {
+    chains: usize,
+    iterations: usize,
+    burn_in: usize,
+    thin: usize,
+    seed: u64,
+});
 
 impl Default for McmcOptions {
     fn default() -> Self {

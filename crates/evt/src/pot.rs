@@ -30,8 +30,10 @@ pub const RHAT_WARN: f64 = 1.01;
 /// Bulk or tail ESS below this draws a warning (Vehtari et al. 2021).
 pub const ESS_WARN: f64 = 400.0;
 
-/// Options of a POT analysis. `Default` is `daf fit`'s defaults.
+/// Options of a POT analysis. `Default` is `daf fit`'s defaults; change fields with the
+/// setters (`PotOptions::default().threshold(ThresholdSpec::Quantile(0.8))`).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct PotOptions {
     /// The threshold rule (default [`ThresholdSpec::Auto`]).
     pub threshold: ThresholdSpec,
@@ -53,6 +55,18 @@ pub struct PotOptions {
     /// levels use `λ_u θ̂` (see [`crate::decluster`]). Needs the data in time order.
     pub decluster: Option<RunLength>,
 }
+
+crate::error::setters!(PotOptions {
+    threshold: ThresholdSpec,
+    min_exceedances: usize,
+    prior: PriorSpec,
+    mcmc: McmcOptions,
+    periods: Vec<f64>,
+    per_period: f64,
+    bootstrap: usize,
+    mrl_points: usize,
+    decluster: Option<RunLength>,
+});
 
 impl Default for PotOptions {
     fn default() -> Self {

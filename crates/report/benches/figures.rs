@@ -15,7 +15,7 @@ fn main() {
 fn study_sized_fit() -> PotFit {
     let mut data: Vec<f64> = (0..160).map(|i| 1.0 + 0.2 * (i as f64 + 0.5) / 160.0).collect();
     data.extend((0..40).map(|i| 1.2 + gpd::quantile((i as f64 + 0.5) / 40.0, 0.1, -0.1)));
-    let opts = PotOptions { threshold: ThresholdSpec::Value(1.2), ..PotOptions::default() };
+    let opts = PotOptions::default().threshold(ThresholdSpec::Value(1.2));
     fit_pot(&data, &opts).expect("fit")
 }
 

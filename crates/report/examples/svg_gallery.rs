@@ -77,11 +77,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Fit figures of a fit whose top 40 of 200 values follow a GPD.
     let mut data: Vec<f64> = (0..160).map(|i| 1.0 + 0.2 * (f64::from(i) + 0.5) / 160.0).collect();
     data.extend((0..40).map(|i| 1.2 + gpd::quantile((f64::from(i) + 0.5) / 40.0, 0.1, -0.1)));
-    let opts = PotOptions {
-        threshold: ThresholdSpec::Value(1.2),
-        mcmc: McmcOptions { iterations: 6000, burn_in: 2000, ..McmcOptions::default() },
-        ..PotOptions::default()
-    };
+    let opts = PotOptions::default()
+        .threshold(ThresholdSpec::Value(1.2))
+        .mcmc(McmcOptions::default().iterations(6000).burn_in(2000));
     let fit = fit_pot(&data, &opts)?;
     for (name, svg) in fit_figures::figures(&fit, "DAF (–)") {
         std::fs::write(dir.join(name), svg)?;

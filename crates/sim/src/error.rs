@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Everything that can go wrong in `daf-sim`.
 #[derive(Debug, Error, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum SimError {
     /// A parameter is out of its admissible range; `name` is the key a user would write.
     #[error("`{name}`: {reason}")]

@@ -4,6 +4,7 @@ use thiserror::Error;
 
 /// Everything that can go wrong in `daf-study`.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum StudyError {
     /// A scenario key is malformed or out of range; `key` is its dotted path.
     #[error("`{key}`: {reason}")]

@@ -337,22 +337,21 @@ pub fn pot_options(sc: &Scenario, seed: u64) -> PotOptions {
     let f = &sc.fit;
     // A validated scenario always parses; `auto` is only a fallback for an unvalidated one.
     let threshold = parse_threshold(&f.threshold).unwrap_or(ThresholdSpec::Auto);
-    PotOptions {
-        threshold,
-        min_exceedances: f.min_exceedances,
-        prior: PriorSpec::MleInformed { scale: f.prior_scale },
-        mcmc: McmcOptions {
-            chains: f.chains,
-            iterations: f.iterations,
-            burn_in: f.burn_in,
-            thin: f.thin,
-            seed,
-        },
-        periods: f.periods.clone(),
-        per_period: f.per_period,
-        bootstrap: 0,
-        ..PotOptions::default()
-    }
+    PotOptions::default()
+        .threshold(threshold)
+        .min_exceedances(f.min_exceedances)
+        .prior(PriorSpec::MleInformed { scale: f.prior_scale })
+        .mcmc(
+            McmcOptions::default()
+                .chains(f.chains)
+                .iterations(f.iterations)
+                .burn_in(f.burn_in)
+                .thin(f.thin)
+                .seed(seed),
+        )
+        .periods(f.periods.clone())
+        .per_period(f.per_period)
+        .bootstrap(0)
 }
 
 /// Fit one column. What makes a fit impossible for *these data* — too few values or

@@ -132,7 +132,7 @@ fn fit_pot_recovers_parameters_above_a_threshold() {
         *v += 1.0;
     }
     data.extend((0..800).map(|i| i as f64 / 800.0));
-    let opts = PotOptions { threshold: ThresholdSpec::Value(1.0), ..PotOptions::default() };
+    let opts = PotOptions::default().threshold(ThresholdSpec::Value(1.0));
     let fit = fit_pot(&data, &opts).unwrap();
     assert_eq!(fit.n_exceed, 200);
     assert!((fit.rate - 0.2).abs() < 1e-15);

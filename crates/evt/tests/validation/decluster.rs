@@ -60,13 +60,11 @@ fn wooster_declustered_fits_match_the_reference() {
         (4, 19, 16.07437693, -0.47990461, -62.64911578, 20.988317),
     ];
     for (r, nc, s, k, ll, x100) in want {
-        let opts = PotOptions {
-            threshold: ThresholdSpec::Value(-10.0),
-            min_exceedances: 10,
-            decluster: Some(RunLength::Observations(r)),
-            periods: vec![100.0],
-            ..PotOptions::default()
-        };
+        let opts = PotOptions::default()
+            .threshold(ThresholdSpec::Value(-10.0))
+            .min_exceedances(10)
+            .decluster(Some(RunLength::Observations(r)))
+            .periods(vec![100.0]);
         let f = fit_pot_series(&x, Some(&t), &opts).unwrap();
         let d = f.decluster.as_ref().unwrap();
         assert_eq!((d.n_clusters, d.n_exceedances), (nc, 85), "r = {r}");
@@ -77,13 +75,10 @@ fn wooster_declustered_fits_match_the_reference() {
         assert!((f.mle.loglik - ll).abs() < 1e-6);
         assert!((f.return_levels[0].mle - x100).abs() < 1e-5, "r {r}: {}", f.return_levels[0].mle);
         // The same run length as a duration of r days gives the same clusters.
-        let opts_d = PotOptions {
-            decluster: Some(RunLength::Duration {
-                seconds: r as f64 * 86_400.0,
-                label: format!("{r}d"),
-            }),
-            ..opts
-        };
+        let opts_d = opts.decluster(Some(RunLength::Duration {
+            seconds: r as f64 * 86_400.0,
+            label: format!("{r}d"),
+        }));
         let g = fit_pot_series(&x, Some(&t), &opts_d).unwrap();
         assert_eq!(g.decluster.as_ref().unwrap().n_clusters, nc);
         assert_eq!(g.mle, f.mle);
@@ -101,13 +96,11 @@ fn dow_jones_returns_extremal_index_and_declustered_fit() {
     assert!((theta - 0.4959427339).abs() < 1e-10, "θ {theta}");
     assert!((theta - theta_direct(&x, 2.0)).abs() < 1e-14);
     for (r, nc, s, k) in [(1, 35, 0.49502068, 0.29026048), (3, 32, 0.53823973, 0.27014645)] {
-        let opts = PotOptions {
-            threshold: ThresholdSpec::Value(2.0),
-            decluster: Some(RunLength::Observations(r)),
-            per_period: 252.0,
-            periods: vec![100.0],
-            ..PotOptions::default()
-        };
+        let opts = PotOptions::default()
+            .threshold(ThresholdSpec::Value(2.0))
+            .decluster(Some(RunLength::Observations(r)))
+            .per_period(252.0)
+            .periods(vec![100.0]);
         let f = fit_pot_series(&x, None, &opts).unwrap();
         assert_eq!(f.decluster.as_ref().unwrap().n_clusters, nc);
         assert!((f.mle.sigma / s - 1.0).abs() < 1e-6 && (f.mle.xi - k).abs() < 1e-6, "{:?}", f.mle);

@@ -9,7 +9,7 @@ fn data() -> Vec<f64> {
 #[test]
 fn too_few_exceedances() {
     let d = data();
-    let opts = PotOptions { threshold: ThresholdSpec::Quantile(0.95), ..PotOptions::default() };
+    let opts = PotOptions::default().threshold(ThresholdSpec::Quantile(0.95));
     match fit_pot(&d, &opts) {
         Err(EvtError::TooFewExceedances { found: 10, required: 20, .. }) => {}
         other => panic!("{other:?}"),
@@ -30,30 +30,15 @@ fn bad_options_name_the_option() {
     let d = data();
     let q = ThresholdSpec::Quantile(0.8);
     let cases: Vec<(PotOptions, Param)> = vec![
-        (PotOptions { threshold: q, periods: vec![2.0], ..PotOptions::default() }, Param::Periods),
-        (PotOptions { threshold: q, per_period: 0.0, ..PotOptions::default() }, Param::PerPeriod),
+        (PotOptions::default().threshold(q).periods(vec![2.0]), Param::Periods),
+        (PotOptions::default().threshold(q).per_period(0.0), Param::PerPeriod),
         (
-            PotOptions {
-                threshold: q,
-                mcmc: McmcOptions { burn_in: 30_000, ..McmcOptions::default() },
-                ..PotOptions::default()
-            },
+            PotOptions::default().threshold(q).mcmc(McmcOptions::default().burn_in(30_000)),
             Param::BurnIn,
         ),
+        (PotOptions::default().threshold(q).mcmc(McmcOptions::default().chains(0)), Param::Chains),
         (
-            PotOptions {
-                threshold: q,
-                mcmc: McmcOptions { chains: 0, ..McmcOptions::default() },
-                ..PotOptions::default()
-            },
-            Param::Chains,
-        ),
-        (
-            PotOptions {
-                threshold: q,
-                prior: PriorSpec::MleInformed { scale: -1.0 },
-                ..PotOptions::default()
-            },
+            PotOptions::default().threshold(q).prior(PriorSpec::MleInformed { scale: -1.0 }),
             Param::PriorScale,
         ),
     ];

@@ -211,7 +211,7 @@ fn grid_moments(x: &[f64], prior: &daf_evt::GevPrior, c: [f64; 3], w: [f64; 3]) 
 fn posterior_against_grid(prior: GevPriorSpec) {
     let x = port_pirie();
     let blocks = block_maxima(&x, 1).unwrap();
-    let opts = BmOptions { prior, ..BmOptions::default() };
+    let opts = BmOptions::default().prior(prior);
     let fit = fit_bm(&blocks, &opts).unwrap();
     let p = &fit.posterior;
     let sums = [&p.mu, &p.sigma, &p.xi];
@@ -248,11 +248,9 @@ fn flat_prior_posterior_matches_grid() {
 fn same_seed_same_bytes_on_any_thread_count() {
     let x = port_pirie();
     let b = block_maxima(&x, 1).unwrap();
-    let o = BmOptions {
-        mcmc: McmcOptions { iterations: 4000, burn_in: 1000, ..McmcOptions::default() },
-        bootstrap: 19,
-        ..BmOptions::default()
-    };
+    let o = BmOptions::default()
+        .mcmc(McmcOptions::default().iterations(4000).burn_in(1000))
+        .bootstrap(19);
     let a = serde_json::to_string(&fit_bm(&b, &o).unwrap()).unwrap();
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let c = pool.install(|| serde_json::to_string(&fit_bm(&b, &o).unwrap()).unwrap());

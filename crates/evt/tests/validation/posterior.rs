@@ -48,12 +48,8 @@ fn grid_moments(
 fn check(prior: PriorSpec, data_seed: u64, xi: f64) {
     // 40 exceedances like the study's (σ ≈ 0.05–0.14, ξ ≈ −0.35).
     let y = gpd_sample(40, 0.1, xi, data_seed, 0);
-    let opts = PotOptions {
-        threshold: ThresholdSpec::Value(0.0),
-        min_exceedances: 20,
-        prior,
-        ..PotOptions::default()
-    };
+    let opts =
+        PotOptions::default().threshold(ThresholdSpec::Value(0.0)).min_exceedances(20).prior(prior);
     let fit = fit_pot(&y, &opts).unwrap();
     let pr = &fit.prior;
     let prior_arr = pr.sigma_mean.map(|_| {
@@ -103,7 +99,7 @@ fn flat_prior_posterior_matches_grid() {
 #[test]
 fn same_seed_same_bytes_and_chains_differ_by_stream() {
     let y = gpd_sample(60, 0.1, -0.2, 9, 0);
-    let opts = PotOptions { threshold: ThresholdSpec::Value(0.0), ..PotOptions::default() };
+    let opts = PotOptions::default().threshold(ThresholdSpec::Value(0.0));
     let a = serde_json::to_string(&fit_pot(&y, &opts).unwrap()).unwrap();
     let b = serde_json::to_string(&fit_pot(&y, &opts).unwrap()).unwrap();
     assert_eq!(a, b);

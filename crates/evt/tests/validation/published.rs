@@ -43,12 +43,10 @@ fn coles_rainfall_at_u_30() {
     assert!((x100 - 106.3).abs() < 0.05, "x_100 {x100}");
 
     // The whole analysis gives the same MLE and level (M = 365 per year).
-    let opts = PotOptions {
-        threshold: ThresholdSpec::Value(30.0),
-        per_period: 365.0,
-        periods: vec![100.0],
-        ..PotOptions::default()
-    };
+    let opts = PotOptions::default()
+        .threshold(ThresholdSpec::Value(30.0))
+        .per_period(365.0)
+        .periods(vec![100.0]);
     let fit = fit_pot(&x, &opts).unwrap();
     assert_eq!(fit.n_exceed, 152);
     assert!((fit.return_levels[0].mle - x100).abs() < 1e-9);

@@ -10,7 +10,7 @@ use daf_evt::{
 use crate::common::gpd_sample;
 
 fn at(threshold: ThresholdSpec) -> PotOptions {
-    PotOptions { threshold, ..PotOptions::default() }
+    PotOptions::default().threshold(threshold)
 }
 
 /// The invariants of any fit: finite standard errors, and (ξ̂ < 0) an end point at or above the
@@ -109,28 +109,13 @@ fn fit_is_equivariant_under_extreme_scaling() {
 fn huge_mcmc_settings_are_refused_by_name() {
     let y = gpd_sample(60, 1.0, 0.1, 1, 0);
     let cases = [
-        (
-            McmcOptions { iterations: usize::MAX, burn_in: 0, ..McmcOptions::default() },
-            "iterations",
-        ),
-        (
-            McmcOptions { iterations: 4_000_000_000_000, burn_in: 0, ..McmcOptions::default() },
-            "iterations",
-        ),
-        (McmcOptions { chains: usize::MAX, ..McmcOptions::default() }, "iterations"),
-        (
-            McmcOptions {
-                chains: 1_000_000,
-                iterations: 100,
-                burn_in: 0,
-                ..McmcOptions::default()
-            },
-            "chains",
-        ),
+        (McmcOptions::default().iterations(usize::MAX).burn_in(0), "iterations"),
+        (McmcOptions::default().iterations(4_000_000_000_000).burn_in(0), "iterations"),
+        (McmcOptions::default().chains(usize::MAX), "iterations"),
+        (McmcOptions::default().chains(1_000_000).iterations(100).burn_in(0), "chains"),
     ];
     for (mcmc, name) in cases {
-        let opts =
-            PotOptions { threshold: ThresholdSpec::Value(0.0), mcmc, ..PotOptions::default() };
+        let opts = PotOptions::default().threshold(ThresholdSpec::Value(0.0)).mcmc(mcmc);
         let e = fit_pot(&y, &opts).unwrap_err();
         assert!(e.is_bad_input() && e.to_string().contains(name), "{name}: {e}");
     }
@@ -167,7 +152,7 @@ fn auto_threshold_on_short_data_says_how_many_values_it_needs() {
 fn a_prior_that_excludes_the_likelihood_is_bad_input() {
     let y = gpd_sample(60, 1.0, 0.1, 1, 0);
     let prior = PriorSpec::Normal { sigma_mean: -5.0, sigma_sd: 1e-200, xi_mean: 0.0, xi_sd: 1.0 };
-    let opts = PotOptions { threshold: ThresholdSpec::Value(0.0), prior, ..PotOptions::default() };
+    let opts = PotOptions::default().threshold(ThresholdSpec::Value(0.0)).prior(prior);
     let e = fit_pot(&y, &opts).unwrap_err();
     assert!(matches!(e, EvtError::InvalidParameter { .. }), "{e:?}");
     assert_eq!(e.param(), Some(daf_evt::Param::Prior), "{e}");
@@ -175,7 +160,7 @@ fn a_prior_that_excludes_the_likelihood_is_bad_input() {
     // A tiny sd at a mean inside the support is a legitimate, very strong prior: the sampler
     // starts at the prior mean and σ stays there.
     let prior = PriorSpec::Normal { sigma_mean: 1.0, sigma_sd: 1e-200, xi_mean: 0.1, xi_sd: 1.0 };
-    let opts = PotOptions { threshold: ThresholdSpec::Value(0.0), prior, ..PotOptions::default() };
+    let opts = PotOptions::default().threshold(ThresholdSpec::Value(0.0)).prior(prior);
     let fit = fit_pot(&y, &opts).unwrap();
     assert_eq!(fit.posterior.sigma.mean, 1.0);
 }
@@ -184,12 +169,10 @@ fn a_prior_that_excludes_the_likelihood_is_bad_input() {
 fn periods_that_overflow_are_refused() {
     let y = gpd_sample(60, 1.0, 0.1, 1, 0);
     for (periods, per_period) in [(vec![1e308], 10.0), (vec![100.0], 1e307)] {
-        let opts = PotOptions {
-            threshold: ThresholdSpec::Value(0.0),
-            periods,
-            per_period,
-            ..PotOptions::default()
-        };
+        let opts = PotOptions::default()
+            .threshold(ThresholdSpec::Value(0.0))
+            .periods(periods)
+            .per_period(per_period);
         let e = fit_pot(&y, &opts).unwrap_err();
         assert!(e.to_string().contains("overflows"), "{e}");
     }

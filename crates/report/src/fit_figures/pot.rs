@@ -181,11 +181,9 @@ mod tests {
         use daf_evt::{McmcOptions, PotOptions, ThresholdSpec, fit_pot, gpd};
         let mut data: Vec<f64> = (0..160).map(|i| 1.0 + 0.2 * (i as f64 + 0.5) / 160.0).collect();
         data.extend((0..40).map(|i| 1.2 + gpd::quantile((i as f64 + 0.5) / 40.0, 0.1, -0.1)));
-        let opts = PotOptions {
-            threshold: ThresholdSpec::Value(1.2),
-            mcmc: McmcOptions { iterations: 3000, burn_in: 1000, ..McmcOptions::default() },
-            ..PotOptions::default()
-        };
+        let opts = PotOptions::default()
+            .threshold(ThresholdSpec::Value(1.2))
+            .mcmc(McmcOptions::default().iterations(3000).burn_in(1000));
         fit_pot(&data, &opts).unwrap()
     }
 
