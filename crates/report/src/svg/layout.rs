@@ -7,7 +7,6 @@
 //! geometry test checks and what the report writes beside itself as CSV.
 
 use std::cell::RefCell;
-use std::fmt::Write as _;
 
 use super::render::Frame;
 use super::{Chart, Kind, LegendPos};
@@ -367,35 +366,34 @@ pub const CSV_HEADER: &str =
 
 impl FigureAudit {
     /// The data of every panel as one CSV table (long form, one row per point; the quantities
-    /// and units are the axis titles). Floats keep their round-trip form.
+    /// and units are the axis titles). Floats keep their round-trip form; text is quoted where
+    /// it needs to be (the `csv` crate).
     pub fn to_csv(&self) -> String {
-        let mut s = String::from(CSV_HEADER);
-        s.push('\n');
-        let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
-        let num = |v: Option<&f64>| v.map_or(String::new(), |v| v.to_string());
+        use daf_study::csv_io::{Num, csv_text};
+        let header: Vec<&str> = CSV_HEADER.split(',').collect();
+        let num = |v: Option<&f64>| v.copied().map(Num);
+        let mut rows = Vec::new();
         for (k, p) in self.panels.iter().enumerate() {
             for d in &p.data {
                 let n = d.x.len().max(d.y.len()).max(d.y_lo.len());
                 for i in 0..n {
-                    let _ = writeln!(
-                        s,
-                        "{},{},{},{},{},{},{},{},{},{},{},{}",
+                    rows.push((
                         k + 1,
-                        q(&p.title),
-                        q(&p.x_label),
-                        q(&p.y_label),
-                        q(&d.label),
+                        p.title.as_str(),
+                        p.x_label.as_str(),
+                        p.y_label.as_str(),
+                        d.label.as_str(),
                         d.kind,
                         num(d.x.get(i)),
                         num(d.x_hi.get(i)),
-                        d.category.get(i).map_or(String::new(), |c| q(c)),
+                        d.category.get(i).map(String::as_str),
                         num(d.y.get(i)),
                         num(d.y_lo.get(i)),
                         num(d.y_hi.get(i)),
-                    );
+                    ));
                 }
             }
         }
-        s
+        csv_text(&header, rows)
     }
 }
