@@ -2,7 +2,9 @@
 //! location × DAF measure, each with its own MCMC seed from the master seed and its identity.
 //! A fit that cannot be made (too few exceedances) is recorded as skipped with its reason.
 
-use daf_evt::{EvtError, McmcOptions, PotFit, PotOptions, PriorSpec, ThresholdSpec, fit_pot};
+use daf_evt::{
+    EvtError, McmcOptions, Names, Param, PotFit, PotOptions, PriorSpec, ThresholdSpec, fit_pot,
+};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -335,22 +337,21 @@ pub fn pot_options(sc: &Scenario, seed: u64) -> PotOptions {
     let f = &sc.fit;
     // A validated scenario always parses; `auto` is only a fallback for an unvalidated one.
     let threshold = parse_threshold(&f.threshold).unwrap_or(ThresholdSpec::Auto);
-    PotOptions {
-        threshold,
-        min_exceedances: f.min_exceedances,
-        prior: PriorSpec::MleInformed { scale: f.prior_scale },
-        mcmc: McmcOptions {
-            chains: f.chains,
-            iterations: f.iterations,
-            burn_in: f.burn_in,
-            thin: f.thin,
-            seed,
-        },
-        periods: f.periods.clone(),
-        per_period: f.per_period,
-        bootstrap: 0,
-        ..PotOptions::default()
-    }
+    PotOptions::default()
+        .threshold(threshold)
+        .min_exceedances(f.min_exceedances)
+        .prior(PriorSpec::MleInformed { scale: f.prior_scale })
+        .mcmc(
+            McmcOptions::default()
+                .chains(f.chains)
+                .iterations(f.iterations)
+                .burn_in(f.burn_in)
+                .thin(f.thin)
+                .seed(seed),
+        )
+        .periods(f.periods.clone())
+        .per_period(f.per_period)
+        .bootstrap(0)
 }
 
 /// Fit one column. What makes a fit impossible for *these data* — too few values or
@@ -367,10 +368,9 @@ pub(crate) fn fit_one(sc: &Scenario, data: &[f64], seed: u64) -> Result<FitOutco
     match fit_pot(data, &pot_options(sc, seed)) {
         Ok(fit) => Ok(FitOutcome::Fitted { fit: Box::new(fit) }),
         Err(e) if is_data_limit(&e) => Ok(FitOutcome::Skipped { reason: skip_reason(&e) }),
-        Err(EvtError::InvalidParameter { name, reason }) => Err(StudyError::Scenario {
-            key: format!("fit.{}", name.replace('-', "_")),
-            reason: skip_reason_text(&reason),
-        }),
+        Err(EvtError::InvalidParameter { param, reason }) => {
+            Err(StudyError::Scenario { key: FitKeys.key(param), reason: reason.render(&FitKeys) })
+        }
         Err(e) => Err(e.into()),
     }
 }
@@ -384,9 +384,10 @@ fn is_data_limit(e: &EvtError) -> bool {
         // Too few values or exceedances; a period below a threshold whose rate the data set
         // (a value or automatic threshold: quantile thresholds are checked up front); a prior
         // built from the data's own MLE that excludes it.
-        EvtError::InvalidParameter { name, .. } => {
-            matches!(name.as_str(), "data" | "exceedances" | "periods" | "prior")
+        EvtError::InvalidParameter { param, .. } => {
+            matches!(param, Param::Data | Param::Exceedances | Param::Periods | Param::Prior)
         }
+        _ => false,
     }
 }
 
@@ -397,7 +398,7 @@ fn skip_reason(e: &EvtError) -> String {
         EvtError::TooFewExceedances { .. } => {
             " (raise `study.samples` for more data, or lower `fit.threshold` for more exceedances)"
         }
-        EvtError::InvalidParameter { name, .. } if name == "data" || name == "exceedances" => {
+        EvtError::InvalidParameter { param: Param::Data | Param::Exceedances, .. } => {
             " (raise `study.samples`)"
         }
         EvtError::NoConvergence { .. } => {
@@ -405,29 +406,37 @@ fn skip_reason(e: &EvtError) -> String {
         }
         _ => "",
     };
-    format!("{}{hint}", skip_reason_text(&e.to_string()))
+    let text = match e {
+        EvtError::InvalidParameter { param, reason } => {
+            format!("invalid `{}`: {}", FitKeys.key(*param), reason.render(&FitKeys))
+        }
+        e => e.to_string(),
+    };
+    format!("{text}{hint}")
 }
 
-fn skip_reason_text(r: &str) -> String {
-    option_names_to_keys(r).replace("`periods`", "`fit.periods`")
-}
+/// The engine's parameters named as this file's `[fit]` keys (`Param::BurnIn` → `fit.burn_in`),
+/// so a message about a scenario names what the user wrote.
+pub struct FitKeys;
 
-/// `daf fit`'s option names in an engine message (`--burn-in`) as this file's keys
-/// (`fit.burn_in`), so a message about a scenario names what the user wrote.
-pub fn option_names_to_keys(r: &str) -> String {
-    let mut s = r.to_string();
-    for (opt, key) in [
-        ("--min-exceedances", "fit.min_exceedances"),
-        ("--prior-scale", "fit.prior_scale"),
-        ("--per-period", "fit.per_period"),
-        ("--iterations", "fit.iterations"),
-        ("--burn-in", "fit.burn_in"),
-        ("--chains", "fit.chains"),
-        ("--thin", "fit.thin"),
-    ] {
-        s = s.replace(opt, key);
+impl FitKeys {
+    /// The key of `p` (`fit.burn_in`); the data and the prior as a whole have no key and keep
+    /// the engine's name.
+    pub fn key(&self, p: Param) -> String {
+        match p {
+            Param::Data | Param::Exceedances | Param::Prior | Param::Blocks => p.name().to_string(),
+            p => format!("fit.{}", p.name()),
+        }
     }
-    s
+}
+
+impl Names for FitKeys {
+    fn name(&self, p: Param) -> String {
+        self.key(p)
+    }
+    fn setting(&self, p: Param, value: &str) -> String {
+        format!("`{} = \"{value}\"`", self.key(p))
+    }
 }
 
 /// `fits.json` text: `{"fits": [...]}` with a final newline; no timings or paths, so an unsharded

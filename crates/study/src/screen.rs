@@ -290,7 +290,7 @@ pub fn run_day(
     let mut rows = Vec::new();
     for class in &ctx.scenario.study.classes {
         let mut per_event = Vec::with_capacity(events.len());
-        for (e, &k) in events.iter().enumerate() {
+        for &k in &events {
             per_event.push(rerun_event(ctx, class, day, &ds.kept[k])?);
         }
         for (o, &(fraction, girder)) in setup.outputs.iter().enumerate() {

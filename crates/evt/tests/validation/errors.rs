@@ -1,6 +1,6 @@
 //! Bad inputs give structured errors naming the option or value, never a panic.
 
-use daf_evt::{EvtError, McmcOptions, PotOptions, PriorSpec, ThresholdSpec, fit_pot};
+use daf_evt::{EvtError, McmcOptions, Param, PotOptions, PriorSpec, ThresholdSpec, fit_pot};
 
 fn data() -> Vec<f64> {
     crate::common::gpd_sample(200, 1.0, 0.1, 1, 0)
@@ -9,7 +9,7 @@ fn data() -> Vec<f64> {
 #[test]
 fn too_few_exceedances() {
     let d = data();
-    let opts = PotOptions { threshold: ThresholdSpec::Quantile(0.95), ..PotOptions::default() };
+    let opts = PotOptions::default().threshold(ThresholdSpec::Quantile(0.95));
     match fit_pot(&d, &opts) {
         Err(EvtError::TooFewExceedances { found: 10, required: 20, .. }) => {}
         other => panic!("{other:?}"),
@@ -29,37 +29,23 @@ fn nan_and_short_data() {
 fn bad_options_name_the_option() {
     let d = data();
     let q = ThresholdSpec::Quantile(0.8);
-    let cases: Vec<(PotOptions, &str)> = vec![
-        (PotOptions { threshold: q, periods: vec![2.0], ..PotOptions::default() }, "periods"),
-        (PotOptions { threshold: q, per_period: 0.0, ..PotOptions::default() }, "per-period"),
+    let cases: Vec<(PotOptions, Param)> = vec![
+        (PotOptions::default().threshold(q).periods(vec![2.0]), Param::Periods),
+        (PotOptions::default().threshold(q).per_period(0.0), Param::PerPeriod),
         (
-            PotOptions {
-                threshold: q,
-                mcmc: McmcOptions { burn_in: 30_000, ..McmcOptions::default() },
-                ..PotOptions::default()
-            },
-            "burn-in",
+            PotOptions::default().threshold(q).mcmc(McmcOptions::default().burn_in(30_000)),
+            Param::BurnIn,
         ),
+        (PotOptions::default().threshold(q).mcmc(McmcOptions::default().chains(0)), Param::Chains),
         (
-            PotOptions {
-                threshold: q,
-                mcmc: McmcOptions { chains: 0, ..McmcOptions::default() },
-                ..PotOptions::default()
-            },
-            "chains",
-        ),
-        (
-            PotOptions {
-                threshold: q,
-                prior: PriorSpec::MleInformed { scale: -1.0 },
-                ..PotOptions::default()
-            },
-            "prior-scale",
+            PotOptions::default().threshold(q).prior(PriorSpec::MleInformed { scale: -1.0 }),
+            Param::PriorScale,
         ),
     ];
     for (opts, name) in cases {
         let e = fit_pot(&d, &opts).unwrap_err();
         assert!(e.is_bad_input(), "{e}");
-        assert!(e.to_string().contains(name), "{name}: {e}");
+        assert_eq!(e.param(), Some(name), "{name}: {e}");
+        assert!(e.to_string().contains(&format!("`{}`", name.name())), "{name}: {e}");
     }
 }

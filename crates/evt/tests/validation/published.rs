@@ -35,7 +35,7 @@ fn coles_rainfall_at_u_30() {
         assert!((got - want).abs() < 5e-5, "cov {:?}", f.cov);
     }
     assert!((-f.loglik - 485.1).abs() < 0.05, "ℓ {}", f.loglik);
-    assert_eq!(f.se_method, "observed information");
+    assert_eq!(f.se_method, daf_evt::SeMethod::ObservedInformation);
 
     // The 100-year return level with 365 observations a year: Coles prints 106.3.
     let rate = 152.0 / 17_531.0;
@@ -43,12 +43,10 @@ fn coles_rainfall_at_u_30() {
     assert!((x100 - 106.3).abs() < 0.05, "x_100 {x100}");
 
     // The whole analysis gives the same MLE and level (M = 365 per year).
-    let opts = PotOptions {
-        threshold: ThresholdSpec::Value(30.0),
-        per_period: 365.0,
-        periods: vec![100.0],
-        ..PotOptions::default()
-    };
+    let opts = PotOptions::default()
+        .threshold(ThresholdSpec::Value(30.0))
+        .per_period(365.0)
+        .periods(vec![100.0]);
     let fit = fit_pot(&x, &opts).unwrap();
     assert_eq!(fit.n_exceed, 152);
     assert!((fit.return_levels[0].mle - x100).abs() < 1e-9);
