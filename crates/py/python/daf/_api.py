@@ -4,12 +4,10 @@ the call into the native module, and the shaping of results."""
 from __future__ import annotations
 
 import functools
-import inspect
 import json
 import numbers
 import os
 import warnings
-from pathlib import Path
 
 from . import _daf
 from ._daf import DafError
@@ -19,21 +17,31 @@ _PERIODS = (25.0, 50.0, 75.0, 100.0)
 
 
 def _checked(func):
-    """Report an unknown or missing keyword as a DafError naming it (not a TypeError)."""
-    sig = inspect.signature(func)
-    known = ", ".join(sig.parameters)
+    """Report an unknown or missing keyword as a DafError naming it (not a TypeError).
+
+    Reads the parameters from the code object: `inspect` would double the import time."""
+    code = func.__code__
+    names = code.co_varnames[: code.co_argcount + code.co_kwonlyargcount]
+    positional = code.co_varnames[: code.co_argcount]
+    required = positional[: code.co_argcount - len(func.__defaults__ or ())]
+    known = ", ".join(names)
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
-        try:
-            sig.bind(*args, **kwargs)
-        except TypeError as e:
-            unknown = [k for k in kwargs if k not in sig.parameters]
-            if unknown:
-                raise DafError(
-                    f"{unknown[0]}: unknown keyword of daf.{func.__name__} (known: {known})"
-                ) from None
-            raise DafError(f"daf.{func.__name__}: {e}") from None
+        for k in kwargs:
+            if k not in names:
+                raise DafError(f"{k}: unknown keyword of daf.{func.__name__} (known: {known})")
+        if len(args) > len(positional):
+            raise DafError(
+                f"daf.{func.__name__}: {len(args)} positional arguments given, at most "
+                f"{len(positional)} ({', '.join(positional)}); give the others by keyword"
+            )
+        for i, k in enumerate(positional[: len(args)]):
+            if k in kwargs:
+                raise DafError(f"{k}: given twice, by position and by keyword")
+        missing = [k for k in required[len(args) :] if k not in kwargs]
+        if missing:
+            raise DafError(f"daf.{func.__name__}: missing argument {missing[0]}")
         return func(*args, **kwargs)
 
     return wrapper
@@ -313,12 +321,13 @@ def _config(config):
     if isinstance(config, str) and ("\n" in config or "=" in config or "[" in config):
         return config, "config", os.getcwd()
     if isinstance(config, (str, os.PathLike)):
-        p = Path(config)
+        p = os.fspath(config)
         try:
-            text = p.read_text(encoding="utf-8")
+            with open(p, encoding="utf-8") as f:
+                text = f.read()
         except (OSError, UnicodeDecodeError) as e:
             raise DafError(f"config {p}: cannot read: {e}") from None
-        return text, f"{p}", str(p.parent if str(p.parent) else ".")
+        return text, p, os.path.dirname(p) or "."
     raise DafError(f"config: {type(config).__name__} is not a path, a TOML string or a dict")
 
 

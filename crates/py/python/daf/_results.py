@@ -3,9 +3,9 @@ installed."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 
+# None until the first table: pandas is imported then, if at all (not by `import daf`).
 _HAS_PANDAS = None
 
 
@@ -13,7 +13,12 @@ def table(columns: dict):
     """A DataFrame of ``columns`` when pandas is importable, else the dict of arrays itself."""
     global _HAS_PANDAS
     if _HAS_PANDAS is None:
-        _HAS_PANDAS = importlib.util.find_spec("pandas") is not None
+        try:
+            import pandas  # noqa: F401
+
+            _HAS_PANDAS = True
+        except ImportError:
+            _HAS_PANDAS = False
     if _HAS_PANDAS:
         import pandas as pd
 
