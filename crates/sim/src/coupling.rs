@@ -20,8 +20,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::SimError;
-use crate::deck::{Deck, Probe, ShapeEval};
-use crate::integrate::{BridgeStepper, Integrator, PreparedProbe};
+use crate::deck::{Deck, Probe};
+use crate::integrate::{BridgeStepper, Integrator, PreparedProbe, TrackedPoint};
 use crate::interface::{Road, Vehicle};
 use crate::response::{HistoryRecorder, OutputPoint, Recorder, Response, SolverStats};
 
@@ -281,7 +281,6 @@ struct Contacts {
     weight: Vec<f64>,
     x: Vec<f64>,
     on: Vec<bool>,
-    shape: Vec<ShapeEval>,
     /// m: lateral position of each contact at the step.
     y: Vec<f64>,
     /// Per contact, the cubic in the element coordinate of every probe's influence at the
@@ -305,8 +304,14 @@ struct Contacts {
     res: Vec<f64>,
     res_prev: Vec<f64>,
     load_idx: Vec<usize>,
-    load_shape: Vec<ShapeEval>,
+    /// The loads' points for the stepper, their slot the contact's index.
+    load_points: Vec<TrackedPoint>,
     coupled: Vec<usize>,
+    /// Per vehicle, the front axle's position (m) and speed (m/s) at `motion_t` (s): one
+    /// trajectory evaluation per vehicle and step serves every use in the step.
+    front: Vec<f64>,
+    speed: Vec<f64>,
+    motion_t: f64,
 }
 
 impl<'b> CoupledSolver<'b> {
@@ -398,7 +403,7 @@ impl<'b> CoupledSolver<'b> {
         self.update_states(vehicles, road, 0.0)?;
         self.positions(vehicles, road, 0.0)?;
         self.gather_loads_forces();
-        self.stepper.reset(&self.c.load_shape, &self.c.p);
+        self.stepper.reset_tracked(&self.c.load_points, &self.c.p);
         self.record(recorder, 0.0);
 
         for step in 1..=n_steps {
@@ -459,8 +464,6 @@ impl<'b> CoupledSolver<'b> {
             buf.clear();
             buf.resize(n, false);
         }
-        c.shape.clear();
-        c.shape.resize(n, ShapeEval::default());
         let np = self.probes.len();
         c.inf.clear();
         c.inf.resize(n * 4 * np, 0.0);
@@ -478,11 +481,31 @@ impl<'b> CoupledSolver<'b> {
         }
         c.load_idx.clear();
         c.load_idx.reserve(n);
-        c.load_shape.clear();
-        c.load_shape.reserve(n);
+        c.load_points.clear();
+        c.load_points.reserve(n);
         c.coupled.clear();
         c.coupled.reserve(vehicles.len());
+        for buf in [&mut c.front, &mut c.speed] {
+            buf.clear();
+            buf.resize(vehicles.len(), 0.0);
+        }
+        c.motion_t = f64::NAN;
         self.stepper.reserve(n);
+    }
+
+    /// Every vehicle's front position and speed at `t` into `front` and `speed` (those
+    /// dropped keep their last values), unless they already hold for `t`.
+    fn motion(&mut self, vehicles: &[Box<dyn Vehicle>], t: f64) {
+        let c = &mut self.c;
+        if c.motion_t == t {
+            return;
+        }
+        for (i, v) in vehicles.iter().enumerate() {
+            if c.state[i] != State::Dropped {
+                (c.front[i], c.speed[i]) = v.trajectory().at(t);
+            }
+        }
+        c.motion_t = t;
     }
 
     /// Settle vehicles that enter at `t`, drop those that have left.
@@ -493,8 +516,9 @@ impl<'b> CoupledSolver<'b> {
         t: f64,
     ) -> Result<(), SimError> {
         let length = self.bridge.length();
+        self.motion(vehicles, t);
         for (i, v) in vehicles.iter_mut().enumerate() {
-            let front = v.trajectory().position(t);
+            let front = self.c.front[i];
             let gone = front - self.c.rear[i] > length;
             match (self.c.state[i], self.opts.activation) {
                 (State::Waiting, Activation::AtStart) => {
@@ -523,7 +547,7 @@ impl<'b> CoupledSolver<'b> {
         road: &dyn Road,
         t: f64,
     ) -> Result<(), SimError> {
-        let front = v.trajectory().position(t);
+        let front = self.c.front[i];
         let lat = v.lateral_path().at(t);
         let (b0, b1) = (self.c.base[i], self.c.base[i + 1]);
         for j in b0..b1 {
@@ -550,13 +574,14 @@ impl<'b> CoupledSolver<'b> {
         road: &dyn Road,
         t: f64,
     ) -> Result<(), SimError> {
+        self.motion(vehicles, t);
         for (i, v) in vehicles.iter().enumerate() {
             let (b0, b1) = (self.c.base[i], self.c.base[i + 1]);
             if self.c.state[i] != State::Active {
                 self.c.on[b0..b1].fill(false);
                 continue;
             }
-            let front = v.trajectory().position(t);
+            let front = self.c.front[i];
             let lat = v.lateral_path().at(t);
             for j in b0..b1 {
                 let x = front - self.c.offset[j];
@@ -569,7 +594,6 @@ impl<'b> CoupledSolver<'b> {
                 c.on[j] = on;
                 if on {
                     check_lateral(self.bridge, y)?;
-                    c.shape[j] = self.bridge.shape_at(x, y);
                     c.y[j] = y;
                 }
             }
@@ -584,12 +608,12 @@ impl<'b> CoupledSolver<'b> {
     fn gather_loads_forces(&mut self) {
         let c = &mut self.c;
         c.load_idx.clear();
-        c.load_shape.clear();
+        c.load_points.clear();
         c.p.clear();
         for j in 0..c.on.len() {
             if c.on[j] {
                 c.load_idx.push(j);
-                c.load_shape.push(c.shape[j]);
+                c.load_points.push(TrackedPoint { slot: j, x: c.x[j], y: c.y[j] });
                 let guess =
                     if c.on_last[j] { 2.0 * c.force[j] - c.force_last[j] } else { c.force[j] };
                 c.p.push(guess);
@@ -618,7 +642,7 @@ impl<'b> CoupledSolver<'b> {
                 self.c.coupled.push(i);
                 continue;
             }
-            let speed = v.trajectory().speed(t);
+            let speed = self.c.speed[i];
             let c = &mut self.c;
             for j in b0..b1 {
                 c.r[j] = -c.h[j];
@@ -628,7 +652,7 @@ impl<'b> CoupledSolver<'b> {
             v.commit();
         }
         self.gather_loads_forces();
-        self.stepper.begin_step(&self.c.load_shape);
+        self.stepper.begin_step_tracked(&self.c.load_points);
         if self.c.load_idx.is_empty() {
             self.stepper.trial(&[]);
             self.stepper.commit();
@@ -650,8 +674,8 @@ impl<'b> CoupledSolver<'b> {
             for ci in 0..self.c.coupled.len() {
                 let i = self.c.coupled[ci];
                 let v = &mut vehicles[i];
-                let speed = v.trajectory().speed(t);
                 let c = &mut self.c;
+                let speed = c.speed[i];
                 let (b0, b1) = (c.base[i], c.base[i + 1]);
                 for j in b0..b1 {
                     if c.on[j] {
@@ -715,10 +739,24 @@ impl<'b> CoupledSolver<'b> {
             let j = self.c.load_idx[m];
             let (e, x0, h) = self.bridge.element_at(self.c.x[j]);
             let c = &mut self.c;
-            if c.inf_elem[j] != e || c.inf_y[j] != c.y[j] {
-                fill_influence(self.bridge, &self.il, np, c, j, e, x0, h);
-            }
             let (wt, p) = (c.weight[j], c.p[m]);
+            if c.inf_elem[j] != e {
+                fill_influence(self.bridge, &self.il, np, c, j, e, x0, h);
+            } else if c.inf_y[j] != c.y[j] {
+                // Moving across within the element (a lane change): read the influence
+                // directly rather than refit the cubic at every step of the move.
+                let sh = self.bridge.shape_at(c.x[j], c.y[j]);
+                for a in 0..sh.len {
+                    let row = &self.il[sh.dofs[a] * np..(sh.dofs[a] + 1) * np];
+                    let n = sh.n[a];
+                    for k in 0..np {
+                        let g = n * row[k];
+                        self.probe_sta[k] += wt * g;
+                        self.probe_applied[k] += p * g;
+                    }
+                }
+                continue;
+            }
             // Newton form of the cubic in s = 3ξ: a0 + s (a1 + (s − 1)(a2 + (s − 2) a3)).
             let s = 3.0 * (c.x[j].clamp(x0, x0 + h) - x0) / h;
             let (s1, s2) = (s - 1.0, s - 2.0);

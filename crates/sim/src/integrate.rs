@@ -78,6 +78,20 @@ impl Newmark {
     }
 }
 
+/// A contact point that keeps its identity from step to step
+/// ([`BridgeStepper::begin_step_tracked`]): its slot, a small index the caller keeps for the
+/// contact (below the count given to [`BridgeStepper::reserve`], or the stepper grows to it),
+/// and where it is, `(x, y)` in m.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackedPoint {
+    /// The contact's slot.
+    pub slot: usize,
+    /// m along the span.
+    pub x: f64,
+    /// m across the deck from its centreline.
+    pub y: f64,
+}
+
 /// Deck state at a point at the end of a trial step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DeckPoint {
@@ -142,6 +156,12 @@ struct Modal {
     phi_c: Vec<f64>,
     dphi_c: Vec<f64>,
     n_c: usize,
+    /// Per slot of [`TrackedPoint`], the kept modes at the slot's lateral position over one
+    /// element as cubics in `s = 3ξ` (Newton form on ξ = 0, ⅓, ⅔, 1: `[slot][term][mode]`),
+    /// valid for element `cub_elem` at `cub_y` (`usize::MAX`: none yet).
+    cub: Vec<f64>,
+    cub_elem: Vec<usize>,
+    cub_y: Vec<f64>,
 }
 
 impl<'b> BridgeStepper<'b> {
@@ -201,6 +221,9 @@ impl<'b> BridgeStepper<'b> {
                     phi_c: Vec::new(),
                     dphi_c: Vec::new(),
                     n_c: 0,
+                    cub: Vec::new(),
+                    cub_elem: Vec::new(),
+                    cub_y: Vec::new(),
                 })
             }
         };
@@ -221,12 +244,22 @@ impl<'b> BridgeStepper<'b> {
     /// `t = 0` (`M ü₀ = F₀`; displacement and velocity zero), so a load already on the deck at
     /// the start is integrated consistently.
     pub fn reset(&mut self, shapes: &[ShapeEval], forces: &[f64]) {
+        self.reset_with(shapes.iter().copied(), forces);
+    }
+
+    /// [`BridgeStepper::reset`] with the loads at tracked points.
+    pub fn reset_tracked(&mut self, points: &[TrackedPoint], forces: &[f64]) {
+        let bridge = self.bridge;
+        self.reset_with(points.iter().map(|p| bridge.shape_at(p.x, p.y)), forces);
+    }
+
+    fn reset_with(&mut self, shapes: impl Iterator<Item = ShapeEval>, forces: &[f64]) {
         match &mut self.kind {
             Kind::Full(s) => {
                 s.u.fill(0.0);
                 s.v.fill(0.0);
                 s.a.fill(0.0);
-                for (sh, &p) in shapes.iter().zip(forces) {
+                for (sh, &p) in shapes.zip(forces) {
                     sh.scatter(p, &mut s.a);
                 }
                 self.bridge.solve_mass(&mut s.a);
@@ -249,6 +282,7 @@ impl<'b> BridgeStepper<'b> {
             Kind::Modal(s) => {
                 with_capacity(&mut s.phi_c, n * s.n_modes);
                 with_capacity(&mut s.dphi_c, n * s.n_modes);
+                s.grow_slots(n);
             }
         }
     }
@@ -256,6 +290,47 @@ impl<'b> BridgeStepper<'b> {
     /// Prepare the step from the committed state (the history part of the right-hand side),
     /// with the contact points `shapes` of its end: the points the trials load and read.
     pub fn begin_step(&mut self, shapes: &[ShapeEval]) {
+        self.history();
+        match &mut self.kind {
+            Kind::Full(s) => {
+                s.shapes.clear();
+                s.shapes.extend_from_slice(shapes);
+            }
+            Kind::Modal(s) => {
+                s.start_contacts(shapes.len());
+                for (c, sh) in shapes.iter().enumerate() {
+                    s.contact_direct(c, sh);
+                }
+            }
+        }
+    }
+
+    /// [`BridgeStepper::begin_step`] for contacts that keep their identity between steps
+    /// (the same results to round-off). The modal stepper keeps, per slot, the kept modes
+    /// over the contact's current element as cubics in the element coordinate (the
+    /// interpolation weights are cubics there) and evaluates them by Horner's rule, refitting
+    /// when the contact enters another element: `O(modes)` per contact and step instead of
+    /// `O(modes × DOFs of the point)`. A contact that moves across the deck within an element
+    /// (a lane change) is evaluated directly, not refitted every step.
+    pub fn begin_step_tracked(&mut self, points: &[TrackedPoint]) {
+        self.history();
+        let bridge = self.bridge;
+        match &mut self.kind {
+            Kind::Full(s) => {
+                s.shapes.clear();
+                s.shapes.extend(points.iter().map(|p| bridge.shape_at(p.x, p.y)));
+            }
+            Kind::Modal(s) => {
+                s.start_contacts(points.len());
+                for (c, p) in points.iter().enumerate() {
+                    s.contact_tracked(bridge, c, p);
+                }
+            }
+        }
+    }
+
+    /// The committed state's share of the step's right-hand side.
+    fn history(&mut self) {
         let rule = Newmark::new(self.dt);
         match &mut self.kind {
             Kind::Full(s) => {
@@ -266,36 +341,11 @@ impl<'b> BridgeStepper<'b> {
                     s.y1[i] = rule.inertia_history(s.u[i], s.v[i], s.a[i]) + s.a0 * y2;
                 }
                 self.bridge.mul_mass_stiffness(&s.y1, &s.y2, &mut s.hist);
-                s.shapes.clear();
-                s.shapes.extend_from_slice(shapes);
             }
             Kind::Modal(s) => {
                 for i in 0..s.n_modes {
                     s.hist[i] = rule.inertia_history(s.q[i], s.qd[i], s.qdd[i])
                         + s.c[i] * rule.damping_history(s.q[i], s.qd[i]);
-                }
-                // Mode values and slopes at the contacts, once per step: the passes then cost
-                // O(modes) per contact.
-                let nm = s.n_modes;
-                s.n_c = shapes.len();
-                s.phi_c.clear();
-                s.phi_c.resize(shapes.len() * nm, 0.0);
-                s.dphi_c.clear();
-                s.dphi_c.resize(shapes.len() * nm, 0.0);
-                for (c, sh) in shapes.iter().enumerate() {
-                    let pc = &mut s.phi_c[c * nm..(c + 1) * nm];
-                    let dc = &mut s.dphi_c[c * nm..(c + 1) * nm];
-                    for a in 0..sh.len {
-                        let (n, dn) = (sh.n[a], sh.dn[a]);
-                        if n == 0.0 && dn == 0.0 {
-                            continue;
-                        }
-                        let row = &s.phi[sh.dofs[a] * nm..(sh.dofs[a] + 1) * nm];
-                        for i in 0..nm {
-                            pc[i] += n * row[i];
-                            dc[i] += dn * row[i];
-                        }
-                    }
                 }
             }
         }
@@ -521,9 +571,9 @@ fn with_capacity<T>(v: &mut Vec<T>, n: usize) {
 }
 
 /// Modal forces `f_i = Σ_j P_j φ_i(x_j)` into `s.f`.
-fn project(s: &mut Modal, shapes: &[ShapeEval], forces: &[f64]) {
+fn project(s: &mut Modal, shapes: impl Iterator<Item = ShapeEval>, forces: &[f64]) {
     s.f.fill(0.0);
-    for (sh, &p) in shapes.iter().zip(forces) {
+    for (sh, &p) in shapes.zip(forces) {
         for a in 0..sh.len {
             let w = sh.n[a] * p;
             if w == 0.0 {
@@ -538,6 +588,104 @@ fn project(s: &mut Modal, shapes: &[ShapeEval], forces: &[f64]) {
 }
 
 impl Modal {
+    /// Zeroed mode values and slopes for `n` contacts (the step's mode values are sums).
+    fn start_contacts(&mut self, n: usize) {
+        let nm = self.n_modes;
+        self.n_c = n;
+        self.phi_c.clear();
+        self.phi_c.resize(n * nm, 0.0);
+        self.dphi_c.clear();
+        self.dphi_c.resize(n * nm, 0.0);
+    }
+
+    /// Room for the cubics of `n` slots.
+    fn grow_slots(&mut self, n: usize) {
+        if self.cub_elem.len() < n {
+            self.cub_elem.resize(n, usize::MAX);
+            self.cub_y.resize(n, 0.0);
+            self.cub.resize(n * 4 * self.n_modes, 0.0);
+        }
+    }
+
+    /// Mode values and slopes of contact `c` from its interpolation.
+    fn contact_direct(&mut self, c: usize, sh: &ShapeEval) {
+        let nm = self.n_modes;
+        let pc = &mut self.phi_c[c * nm..(c + 1) * nm];
+        let dc = &mut self.dphi_c[c * nm..(c + 1) * nm];
+        for a in 0..sh.len {
+            let (n, dn) = (sh.n[a], sh.dn[a]);
+            if n == 0.0 && dn == 0.0 {
+                continue;
+            }
+            let row = &self.phi[sh.dofs[a] * nm..(sh.dofs[a] + 1) * nm];
+            for i in 0..nm {
+                pc[i] += n * row[i];
+                dc[i] += dn * row[i];
+            }
+        }
+    }
+
+    /// Mode values and slopes of contact `c` at the tracked point `p`, from the slot's cubic
+    /// (refitted when the point has entered another element).
+    fn contact_tracked(&mut self, deck: &dyn Deck, c: usize, p: &TrackedPoint) {
+        let (e, x0, h) = deck.element_at(p.x);
+        let slot = p.slot;
+        self.grow_slots(slot + 1);
+        if self.cub_elem[slot] != e {
+            self.fit_cubic(deck, slot, e, x0, h, p.y);
+        } else if self.cub_y[slot] != p.y {
+            self.contact_direct(c, &deck.shape_at(p.x, p.y));
+            return;
+        }
+        let nm = self.n_modes;
+        // p(s) = a0 + s a1 + s(s−1) a2 + s(s−1)(s−2) a3 with s = 3ξ, and ∂/∂x = (3/h) ∂/∂s.
+        let s = 3.0 * (p.x.clamp(x0, x0 + h) - x0) / h;
+        let (s1, s2) = (s - 1.0, s - 2.0);
+        let (b2, b3, k) = (2.0 * s - 1.0, 3.0 * s * s2 + 2.0, 3.0 / h);
+        let base = slot * 4 * nm;
+        let (a0, rest) = self.cub[base..base + 4 * nm].split_at(nm);
+        let (a1, rest) = rest.split_at(nm);
+        let (a2, a3) = rest.split_at(nm);
+        let pc = &mut self.phi_c[c * nm..(c + 1) * nm];
+        let dc = &mut self.dphi_c[c * nm..(c + 1) * nm];
+        for i in 0..nm {
+            pc[i] = a0[i] + s * (a1[i] + s1 * (a2[i] + s2 * a3[i]));
+            dc[i] = k * (a1[i] + b2 * a2[i] + b3 * a3[i]);
+        }
+    }
+
+    /// The cubics of `slot` over element `e` (start `x0`, length `h`, m) at `y` (m): the mode
+    /// values at ξ = 0, ⅓, ⅔, 1 in Newton's forward-difference form.
+    fn fit_cubic(&mut self, deck: &dyn Deck, slot: usize, e: usize, x0: f64, h: f64, y: f64) {
+        debug_assert!(h > 0.0);
+        let nm = self.n_modes;
+        let base = slot * 4 * nm;
+        let f = &mut self.cub[base..base + 4 * nm];
+        f.fill(0.0);
+        for q in 0..4 {
+            let sh = deck.shape_at(x0 + h * q as f64 / 3.0, y);
+            let fq = &mut f[q * nm..(q + 1) * nm];
+            for a in 0..sh.len {
+                let n = sh.n[a];
+                if n == 0.0 {
+                    continue;
+                }
+                let row = &self.phi[sh.dofs[a] * nm..(sh.dofs[a] + 1) * nm];
+                for (v, r) in fq.iter_mut().zip(row) {
+                    *v += n * r;
+                }
+            }
+        }
+        for i in 0..nm {
+            let (f0, f1, f2, f3) = (f[i], f[nm + i], f[2 * nm + i], f[3 * nm + i]);
+            f[nm + i] = f1 - f0;
+            f[2 * nm + i] = (f2 - 2.0 * f1 + f0) / 2.0;
+            f[3 * nm + i] = (f3 - 3.0 * f2 + 3.0 * f1 - f0) / 6.0;
+        }
+        self.cub_elem[slot] = e;
+        self.cub_y[slot] = y;
+    }
+
     /// The kept mode shapes' components at free DOF `dof`.
     #[inline]
     fn row(&self, dof: usize) -> &[f64] {

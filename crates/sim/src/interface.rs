@@ -68,6 +68,20 @@ impl Trajectory {
         }
     }
 
+    /// Front-axle position (m) and speed (m/s) at `t` (s) in one evaluation: the same values
+    /// as [`Trajectory::position`] and [`Trajectory::speed`].
+    pub fn at(&self, t: f64) -> (f64, f64) {
+        match self {
+            Trajectory::Constant { speed, entry_time } => (speed * (t - entry_time), *speed),
+            Trajectory::Sampled { t: ts, x } => {
+                let k = segment(ts, t);
+                let s = (x[k + 1] - x[k]) / (ts[k + 1] - ts[k]);
+                (x[k] + s * (t - ts[k]), s)
+            }
+            Trajectory::Monotone { t: ts, x } => monotone(ts, x, t),
+        }
+    }
+
     /// The knots `(t, x)` of a sampled or monotone trajectory; `None` for a constant one.
     pub fn knots(&self) -> Option<(&[f64], &[f64])> {
         match self {
@@ -445,6 +459,23 @@ mod tests {
             let ti = -3.0 + 16.0 * i as f64 / 1000.0;
             assert_eq!(cubic.position(ti), linear.position(ti), "t = {ti}");
             assert_eq!(cubic.speed(ti), 30.0, "t = {ti}");
+        }
+    }
+
+    /// `at` gives `position` and `speed` bit for bit, for every kind of trajectory.
+    #[test]
+    fn at_is_position_and_speed() {
+        let (t, x) = ca_knots();
+        let kinds = [
+            Trajectory::Constant { speed: 23.5, entry_time: 0.7 },
+            Trajectory::Sampled { t: t.clone(), x: x.clone() },
+            Trajectory::Monotone { t, x },
+        ];
+        for tr in &kinds {
+            for i in 0..=2000 {
+                let ti = -2.0 + 11.0 * i as f64 / 2000.0;
+                assert_eq!(tr.at(ti), (tr.position(ti), tr.speed(ti)), "{tr:?} at {ti}");
+            }
         }
     }
 
