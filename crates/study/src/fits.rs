@@ -275,10 +275,27 @@ pub fn fit_all(sc: &Scenario, rows: &[SampleRow]) -> Result<Vec<FitRecord>, Stud
         .collect()
 }
 
-/// Every `step`-th value so that at most [`DRAWS_KEPT`] remain.
-fn thin(v: Vec<f64>) -> Vec<f64> {
-    let step = v.len().div_ceil(DRAWS_KEPT).max(1);
-    v.into_iter().step_by(step).collect()
+/// The posterior draws of the GPD and GEV return levels for `period`, every `step`-th of
+/// the fit's draws so that at most [`DRAWS_KEPT`] remain: the same values as thinning
+/// [`FitResult::return_level_draws`] and [`FitResult::gev_return_level_draws`], computed for
+/// the kept draws only (each full set costs several transcendental functions per draw).
+fn thinned_level_draws(fit: &FitResult, period: f64) -> (Vec<f64>, Vec<f64>) {
+    let step = fit.draws().count().div_ceil(DRAWS_KEPT).max(1);
+    let ml = period * fit.per_period * fit.level_rate;
+    let gpd = fit
+        .draws()
+        .step_by(step)
+        .map(|(s, k)| daf_evt::pot_return_level(fit.threshold, s, k, ml))
+        .collect();
+    let gev = fit
+        .draws()
+        .step_by(step)
+        .map(|(s, k)| {
+            let g = daf_evt::gev_from_gpd(fit.threshold, s, k, fit.level_rate, fit.per_period);
+            daf_evt::gev_return_level(&g, period)
+        })
+        .collect();
+    (gpd, gev)
 }
 
 /// The report's numbers from an engine result.
@@ -317,13 +334,16 @@ pub fn summarise(fit: &FitResult) -> FitSummary {
         return_levels: fit
             .return_levels
             .iter()
-            .map(|l| LevelSummary {
-                period: l.period,
-                mle: l.mle,
-                gpd: [l.posterior.mean, l.posterior.q025, l.posterior.q975],
-                gev: [l.gev.posterior.mean, l.gev.posterior.q025, l.gev.posterior.q975],
-                draws: thin(fit.return_level_draws(l.period)),
-                gev_draws: thin(fit.gev_return_level_draws(l.period)),
+            .map(|l| {
+                let (draws, gev_draws) = thinned_level_draws(fit, l.period);
+                LevelSummary {
+                    period: l.period,
+                    mle: l.mle,
+                    gpd: [l.posterior.mean, l.posterior.q025, l.posterior.q975],
+                    gev: [l.gev.posterior.mean, l.gev.posterior.q025, l.gev.posterior.q975],
+                    draws,
+                    gev_draws,
+                }
             })
             .collect(),
         warnings: fit.warnings.clone(),
@@ -440,4 +460,32 @@ pub fn fits_json(fits: &[FitRecord]) -> String {
     let mut s = serde_json::to_string_pretty(&Doc { fits }).expect("fits serialize");
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The report's thinned return-level draws are exactly every `step`-th of the engine's
+    /// full sets (computed for the kept draws only).
+    #[test]
+    fn thinned_level_draws_are_the_engine_draws_thinned() {
+        let data: Vec<f64> =
+            (0..200).map(|i| 1.0 + 0.3 * ((i * 37 % 200) as f64 / 200.0)).collect();
+        let opts = PotOptions {
+            mcmc: McmcOptions { chains: 2, iterations: 6000, burn_in: 1000, thin: 1, seed: 5 },
+            ..PotOptions::default()
+        };
+        let fit = fit_pot(&data, &opts).unwrap();
+        let thin = |v: Vec<f64>| -> Vec<f64> {
+            let step = v.len().div_ceil(DRAWS_KEPT).max(1);
+            v.into_iter().step_by(step).collect()
+        };
+        for &t in &[25.0, 100.0] {
+            let (gpd, gev) = thinned_level_draws(&fit, t);
+            assert_eq!(gpd.len(), 3334.min(DRAWS_KEPT));
+            assert_eq!(gpd, thin(fit.return_level_draws(t)));
+            assert_eq!(gev, thin(fit.gev_return_level_draws(t)));
+        }
+    }
 }

@@ -372,27 +372,35 @@ impl FigureAudit {
         let mut s = String::from(CSV_HEADER);
         s.push('\n');
         let q = |t: &str| format!("\"{}\"", t.replace('"', "\"\""));
-        let num = |v: Option<&f64>| v.map_or(String::new(), |v| v.to_string());
+        // The columns that repeat on every row of a series, formatted once per series: the
+        // trace figures hold hundreds of thousands of rows.
+        fn num(s: &mut String, v: Option<&f64>) {
+            if let Some(v) = v {
+                let _ = write!(s, "{v}");
+            }
+        }
         for (k, p) in self.panels.iter().enumerate() {
+            let panel = format!("{},{},{},{}", k + 1, q(&p.title), q(&p.x_label), q(&p.y_label));
             for d in &p.data {
+                let prefix = format!("{panel},{},{},", q(&d.label), d.kind);
                 let n = d.x.len().max(d.y.len()).max(d.y_lo.len());
+                s.reserve(n * (prefix.len() + 48));
                 for i in 0..n {
-                    let _ = writeln!(
-                        s,
-                        "{},{},{},{},{},{},{},{},{},{},{},{}",
-                        k + 1,
-                        q(&p.title),
-                        q(&p.x_label),
-                        q(&p.y_label),
-                        q(&d.label),
-                        d.kind,
-                        num(d.x.get(i)),
-                        num(d.x_hi.get(i)),
-                        d.category.get(i).map_or(String::new(), |c| q(c)),
-                        num(d.y.get(i)),
-                        num(d.y_lo.get(i)),
-                        num(d.y_hi.get(i)),
-                    );
+                    s.push_str(&prefix);
+                    num(&mut s, d.x.get(i));
+                    s.push(',');
+                    num(&mut s, d.x_hi.get(i));
+                    s.push(',');
+                    if let Some(c) = d.category.get(i) {
+                        s.push_str(&q(c));
+                    }
+                    s.push(',');
+                    num(&mut s, d.y.get(i));
+                    s.push(',');
+                    num(&mut s, d.y_lo.get(i));
+                    s.push(',');
+                    num(&mut s, d.y_hi.get(i));
+                    s.push('\n');
                 }
             }
         }
