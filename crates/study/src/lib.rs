@@ -23,6 +23,7 @@ pub mod samples;
 pub mod scenario;
 pub mod seeds;
 pub mod shard;
+pub mod simulation;
 
 pub use error::StudyError;
 pub use scenario::Scenario;

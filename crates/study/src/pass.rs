@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use daf_sim::coupling::{Activation, SolverOptions};
-use daf_sim::coupling::{SimulationConfig, exit_time, simulate};
+use daf_sim::coupling::{exit_time, simulate};
 use daf_sim::response::{DafMeasures, Response, SolverStats, daf_measures};
 use daf_sim::roughness::{ProfileGenerator, RoadProfile, RoughnessConfig};
 use daf_sim::vehicle_config::VehicleConfig;
@@ -16,6 +16,7 @@ use rand::rngs::ChaCha8Rng;
 
 use crate::StudyError;
 use crate::deck::{BridgeSection, DeckModel};
+use crate::simulation::SimulationConfig;
 
 /// Most values (instants × columns) a `daf pass` history may hold: 1.6 GB of f64.
 pub const MAX_HISTORY_VALUES: f64 = 2e8;
@@ -388,7 +389,7 @@ fn rigid_params(v: &VehicleConfig) -> Option<daf_sim::vehicle::RigidBodyParams> 
 
 /// `[simulation]` keys set away from their defaults where they have no effect.
 fn ignored_keys(s: &SimulationConfig) -> Vec<String> {
-    use daf_sim::coupling::{ActivationName, IntegratorName};
+    use crate::simulation::{ActivationName, IntegratorName};
     let d = SimulationConfig::default();
     let mut w = Vec::new();
     if s.integrator == IntegratorName::Newmark && s.modes != d.modes {

@@ -9,7 +9,7 @@
 
 use std::time::Instant;
 
-use daf_sim::coupling::{Activation, CoupledSolver, IntegratorName, SolverOptions};
+use daf_sim::coupling::{Activation, CoupledSolver, SolverOptions};
 use daf_sim::fleet::{GvwVariation, VehicleType};
 use daf_sim::integrate::Integrator;
 use daf_sim::response::{DafMeasures, PeakRecorder, Recorder};
@@ -24,6 +24,7 @@ use crate::StudyError;
 use crate::deck::{BuiltDeck, DeckModel};
 use crate::scenario::Scenario;
 use crate::seeds::{Component, sample_rng};
+use crate::simulation::IntegratorName;
 
 /// `[traffic]`: the cellular automaton and the sample window (`docs/traffic.md`).
 pub type TrafficSection = TrafficConfig;
