@@ -53,7 +53,6 @@ pub mod linalg;
 pub mod loads;
 pub mod response;
 pub mod sparse;
-pub mod vehicle_config;
 
 // Vehicles, the fleet and the road.
 pub mod fleet;

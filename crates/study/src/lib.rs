@@ -66,6 +66,8 @@ pub mod screen;
 pub mod screen_fits;
 pub mod seeds;
 pub mod shard;
+pub mod simulation;
+pub mod vehicle_config;
 
 pub use analysis::{Analysis, analyse};
 pub use error::StudyError;

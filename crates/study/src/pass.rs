@@ -6,16 +6,17 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use daf_sim::coupling::{Activation, SolverOptions};
-use daf_sim::coupling::{SimulationConfig, exit_time, simulate};
+use daf_sim::coupling::{exit_time, simulate};
 use daf_sim::response::{DafMeasures, Response, SolverStats, daf_measures};
 use daf_sim::roughness::{ProfileGenerator, RoadProfile, RoughnessConfig};
-use daf_sim::vehicle_config::VehicleConfig;
 use daf_sim::{Deck, LateralPath, Positioned, Road, SmoothRoad, Vehicle};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use crate::StudyError;
 use crate::deck::{BridgeSection, DeckModel};
+use crate::simulation::SimulationConfig;
+use crate::vehicle_config::VehicleConfig;
 
 /// Most values (instants × columns) a `daf pass` history may hold: 1.6 GB of f64.
 pub const MAX_HISTORY_VALUES: f64 = 2e8;
@@ -124,7 +125,7 @@ pub fn vehicles_from_toml(
     value: toml::Spanned<toml::de::DeValue<'_>>,
     prefix: &str,
 ) -> Result<Vec<VehicleConfig>, StudyError> {
-    use daf_sim::vehicle_config::{MovingForceConfig, SprungMassConfig};
+    use crate::vehicle_config::{MovingForceConfig, SprungMassConfig};
     use toml::de::{DeValue, ValueDeserializer};
     let toml::de::DeValue::Array(items) = value.into_inner() else {
         return Err(scenario_error(prefix, "must be an array of tables (`[[vehicle]]`)"));
@@ -388,7 +389,7 @@ fn rigid_params(v: &VehicleConfig) -> Option<daf_sim::vehicle::RigidBodyParams> 
 
 /// `[simulation]` keys set away from their defaults where they have no effect.
 fn ignored_keys(s: &SimulationConfig) -> Vec<String> {
-    use daf_sim::coupling::{ActivationName, IntegratorName};
+    use crate::simulation::{ActivationName, IntegratorName};
     let d = SimulationConfig::default();
     let mut w = Vec::new();
     if s.integrator == IntegratorName::Newmark && s.modes != d.modes {
@@ -862,7 +863,7 @@ half_track = 0.9
     /// free vibration after the force has left.
     fn force_run(speed: f64, duration: Option<f64>) -> PassResult {
         let mut s = PassScenario::from_toml(ISSUE_EXAMPLE).unwrap();
-        s.vehicles = vec![VehicleConfig::MovingForce(daf_sim::vehicle_config::MovingForceConfig {
+        s.vehicles = vec![VehicleConfig::MovingForce(crate::vehicle_config::MovingForceConfig {
             force: 1.0e5,
             speed,
             entry_time: 0.0,

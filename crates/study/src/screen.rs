@@ -435,8 +435,8 @@ pub fn event_pass_toml(
         sim.dt,
         steps * sim.dt,
         match sim.integrator {
-            daf_sim::coupling::IntegratorName::Modal => "modal",
-            daf_sim::coupling::IntegratorName::Newmark => "newmark",
+            crate::simulation::IntegratorName::Modal => "modal",
+            crate::simulation::IntegratorName::Newmark => "newmark",
         },
         sim.modes,
         sim.tolerance,

@@ -1,12 +1,12 @@
-//! Vehicles as a scenario describes them (`[[vehicle]]`), internally tagged by `model`, and
-//! their validation into [`Vehicle`]s. Errors name the key: `vehicle[2].mass: must be positive`.
+//! Vehicles as a `daf pass` scenario describes them (`[[vehicle]]`), internally tagged by
+//! `model`, and their validation into `daf-sim`'s [`Vehicle`]s. Errors name the key:
+//! `vehicle[2].mass: must be positive`.
 
 use serde::{Deserialize, Serialize};
 
-use crate::SimError;
-use crate::interface::Vehicle;
-use crate::loads::{MovingForce, SprungMass, Wheel};
-use crate::vehicle::constant_trajectory;
+use daf_sim::loads::{MovingForce, SprungMass, Wheel};
+use daf_sim::vehicle::constant_trajectory;
+use daf_sim::{SimError, Vehicle};
 
 /// One `[[vehicle]]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -17,22 +17,22 @@ pub enum VehicleConfig {
     /// `model = "sprung_mass"`: a body on a spring and damper, optionally on a wheel.
     SprungMass(SprungMassConfig),
     /// `model = "rigid_body"`: the multi-axle 3-D vehicle with explicit parameters.
-    RigidBody(crate::vehicle::RigidBodyConfig),
+    RigidBody(daf_sim::vehicle::RigidBodyConfig),
     /// `model = "truck_2"`: the fleet library's 2-axle type.
     #[serde(rename = "truck_2")]
-    Truck2(crate::fleet::FleetVehicleConfig),
+    Truck2(daf_sim::fleet::FleetVehicleConfig),
     /// `model = "truck_3"`: the fleet library's 3-axle type.
     #[serde(rename = "truck_3")]
-    Truck3(crate::fleet::FleetVehicleConfig),
+    Truck3(daf_sim::fleet::FleetVehicleConfig),
     /// `model = "truck_4"`: the fleet library's 4-axle type.
     #[serde(rename = "truck_4")]
-    Truck4(crate::fleet::FleetVehicleConfig),
+    Truck4(daf_sim::fleet::FleetVehicleConfig),
     /// `model = "truck_5"`: the fleet library's 5-axle type.
     #[serde(rename = "truck_5")]
-    Truck5(crate::fleet::FleetVehicleConfig),
+    Truck5(daf_sim::fleet::FleetVehicleConfig),
     /// `model = "truck_6"`: the fleet library's 6-axle type.
     #[serde(rename = "truck_6")]
-    Truck6(crate::fleet::FleetVehicleConfig),
+    Truck6(daf_sim::fleet::FleetVehicleConfig),
 }
 
 /// `model = "moving_force"`.
@@ -157,9 +157,9 @@ impl VehicleConfig {
     /// For a fleet type, its library name (the `model` tag) and its motion. The tags are
     /// written out per variant because serde's internally tagged enums need static names (a
     /// hand-written deserializer would lose the spans the scenario errors are named from);
-    /// a test ties them to [`crate::fleet::DEFAULT_NAMES`].
-    pub fn fleet(&self) -> Option<(&'static str, &crate::fleet::FleetVehicleConfig)> {
-        let [n2, n3, n4, n5, n6] = crate::fleet::DEFAULT_NAMES;
+    /// a test ties them to [`daf_sim::fleet::DEFAULT_NAMES`].
+    pub fn fleet(&self) -> Option<(&'static str, &daf_sim::fleet::FleetVehicleConfig)> {
+        let [n2, n3, n4, n5, n6] = daf_sim::fleet::DEFAULT_NAMES;
         match self {
             VehicleConfig::Truck2(c) => Some((n2, c)),
             VehicleConfig::Truck3(c) => Some((n3, c)),
@@ -190,7 +190,7 @@ fn non_negative(key: &str, name: &str, v: f64) -> Result<(), SimError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::fleet::{DEFAULT_NAMES, FleetVehicleConfig};
+    use daf_sim::fleet::{DEFAULT_NAMES, FleetVehicleConfig};
 
     #[test]
     fn fleet_tags_are_the_library_names() {
@@ -201,7 +201,7 @@ mod tests {
             let (n, f) = c.fleet().unwrap();
             assert_eq!(n, name);
             assert_eq!(f.speed, 20.0);
-            assert!(crate::fleet::find(n).is_some());
+            assert!(daf_sim::fleet::find(n).is_some());
             c.build("vehicle[0]").unwrap();
         }
         let fc = FleetVehicleConfig {
