@@ -5,8 +5,6 @@
 //! `dw/dx`). Supports are imposed by eliminating their deflection DOF, so a continuous beam is
 //! the same model with a longer list of eliminated DOFs; the half-bandwidth stays 3.
 
-use serde::{Deserialize, Serialize};
-
 use crate::SimError;
 use crate::deck::{Deck, LinearSolve};
 use crate::linalg::{BandedCholesky, SymBanded, generalized_eigen};
@@ -18,12 +16,12 @@ pub const MAX_SPAN: f64 = 10_000.0;
 /// Largest number of elements accepted: the modal analysis is a dense `O(n³)` eigen-solve.
 pub const MAX_ELEMENTS: usize = 200;
 
-/// The bridge as a user describes it (`[bridge]` in a scenario).
+/// The line beam's parameters (typed; the scenario's `[bridge]` table is
+/// `daf_study::deck::BridgeSection`, which builds this for `model = "beam"`).
 ///
 /// `Default` is the paper's 30 m simply supported T-girder bridge, with the deck mass the paper
 /// does not give chosen as 15 000 kg/m (docs/model.md §1, first frequency ≈ 4.4 Hz) and `ζ = 0.02`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct BridgeConfig {
     /// m: length between the end supports (the whole beam for a continuous one).
     pub span: f64,
