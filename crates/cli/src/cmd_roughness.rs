@@ -5,9 +5,8 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use daf_sim::SimError;
-use daf_sim::roughness::{
-    DEFAULT_N_MAX, DEFAULT_N_MIN, ProfileGenerator, RoughnessConfig, TrackLayout, TrackModel,
-};
+use daf_sim::roughness::{DEFAULT_N_MAX, DEFAULT_N_MIN, ProfileGenerator, TrackLayout, TrackModel};
+use daf_study::roughness_config::RoughnessConfig;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 

@@ -16,8 +16,9 @@ use daf_evt::{
     POT_FORMULA, Param, PotOptions, PriorSpec, RunLength, ThresholdSpec,
 };
 use daf_sim::SimError;
-use daf_sim::roughness::{ProfileGenerator, RoughnessConfig, TrackModel};
+use daf_sim::roughness::{ProfileGenerator, TrackModel};
 use daf_study::Scenario;
+use daf_study::roughness_config::RoughnessConfig;
 use daf_study::pass::{PassScenario, run_pass};
 use daf_study::physics::StudyContext;
 use daf_study::samples::SampleRow;

@@ -59,6 +59,7 @@ pub mod pass;
 pub mod physics;
 pub mod resolution;
 pub mod resumable;
+pub mod roughness_config;
 pub mod runner;
 pub mod samples;
 pub mod scenario;

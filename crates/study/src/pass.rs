@@ -8,13 +8,14 @@ use serde::{Deserialize, Serialize};
 use daf_sim::coupling::{Activation, SolverOptions};
 use daf_sim::coupling::{exit_time, simulate};
 use daf_sim::response::{DafMeasures, Response, SolverStats, daf_measures};
-use daf_sim::roughness::{ProfileGenerator, RoadProfile, RoughnessConfig};
+use daf_sim::roughness::{ProfileGenerator, RoadProfile};
 use daf_sim::{Deck, LateralPath, Positioned, Road, SmoothRoad, Vehicle};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 
 use crate::StudyError;
 use crate::deck::{BridgeSection, DeckModel};
+use crate::roughness_config::RoughnessConfig;
 use crate::simulation::SimulationConfig;
 use crate::vehicle_config::VehicleConfig;
 

@@ -13,7 +13,7 @@ use daf_sim::coupling::{Activation, CoupledSolver, SolverOptions};
 use daf_sim::fleet::{GvwVariation, VehicleType};
 use daf_sim::integrate::Integrator;
 use daf_sim::response::{DafMeasures, PeakRecorder, Recorder};
-use daf_sim::roughness::{ProfileGenerator, RoughnessConfig, TrackModel};
+use daf_sim::roughness::{ProfileGenerator, TrackModel};
 use daf_sim::traffic::wim::{self, WimSource, WimSourceOptions, WindowChoice};
 use daf_sim::traffic::{Traffic, TrafficConfig, TrafficSource, sample_window};
 use daf_sim::{LaneChange, LateralPath, Road, SmoothRoad, Vehicle};
@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::StudyError;
 use crate::deck::{BuiltDeck, DeckModel};
+use crate::roughness_config::{RoughnessConfig, TrackModelDef};
 use crate::scenario::Scenario;
 use crate::seeds::{Component, sample_rng};
 use crate::simulation::IntegratorName;
@@ -43,6 +44,7 @@ pub struct RoughnessSection {
     /// Grid spacing of the generated profile, m.
     pub dx: f64,
     /// Left and right wheel tracks: `"identical"`, `"independent"` or `"coherent"`.
+    #[serde(with = "TrackModelDef")]
     pub tracks: TrackModel,
     /// Distance between lane centres, m, where `bridge.lanes` does not give them.
     pub lane_width: f64,
