@@ -14,7 +14,6 @@
 use std::sync::OnceLock;
 
 use rand::{Rng, RngExt};
-use serde::{Deserialize, Serialize};
 
 use crate::SimError;
 use crate::interface::Trajectory;
@@ -92,8 +91,7 @@ pub const MIN_GVW_FACTOR: f64 = 0.35;
 ///
 /// Default `cov = 0.133`: the spread of the main mode of the Auxerre 5-axle GVW mixture,
 /// N(41.2 t, 5.5 t) (BTLS example data, seen), 5.5 / 41.2.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GvwVariation {
     /// Coefficient of variation of the factor.
     pub cov: f64,
@@ -151,91 +149,6 @@ impl GvwVariation {
         );
         let p = (pa + u * (pb - pa)).clamp(1e-300, 1.0 - 1e-16);
         (1.0 + self.cov * normal_quantile(p)).clamp(self.min_factor, self.max_factor)
-    }
-}
-
-/// `[[vehicle]] model = "<type name>"` of a scenario: a library vehicle with its motion.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FleetVehicleConfig {
-    /// m/s, constant (absent when `trajectory` gives the motion).
-    #[serde(default = "nan", skip_serializing_if = "is_nan")]
-    pub speed: f64,
-    /// s: when the front axle reaches the left support (default 0).
-    #[serde(default)]
-    pub entry_time: f64,
-    /// Lane (default 0).
-    #[serde(default)]
-    pub lane: usize,
-    /// Gross weight as a multiple of the type's nominal one (default 1; see
-    /// [`RigidBodyParams::with_gvw_factor`]).
-    #[serde(default = "one")]
-    pub gvw_factor: f64,
-    /// The front axle's motion as knots instead of `speed` and `entry_time`: times (s) and
-    /// positions (m from the left support) joined by the monotone cubic the automaton's
-    /// vehicles follow (how a screened event is re-run by `daf pass`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub trajectory: Option<KnotsConfig>,
-}
-
-/// `trajectory = { t_s = [...], x_m = [...] }`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct KnotsConfig {
-    /// s, strictly increasing, at least two.
-    pub t_s: Vec<f64>,
-    /// m, non-decreasing, one per time.
-    pub x_m: Vec<f64>,
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-fn nan() -> f64 {
-    f64::NAN
-}
-
-fn is_nan(v: &f64) -> bool {
-    v.is_nan()
-}
-
-impl FleetVehicleConfig {
-    /// Build the library type `name`; errors named under `key` (e.g. `vehicle[0]`).
-    pub fn build(&self, name: &str, key: &str) -> Result<RigidBodyVehicle, SimError> {
-        let t = lookup(name, &format!("{key}.model"))?;
-        let f = self.gvw_factor;
-        if !(f.is_finite() && (MIN_GVW_FACTOR..=MAX_GVW_FACTOR).contains(&f)) {
-            return Err(SimError::invalid(
-                format!("{key}.gvw_factor"),
-                format!("must be in [{MIN_GVW_FACTOR}, {MAX_GVW_FACTOR}] (got {})", num(f)),
-            ));
-        }
-        let tr = match &self.trajectory {
-            None if self.speed.is_nan() => {
-                return Err(SimError::invalid(
-                    format!("{key}.speed"),
-                    "needs `speed` (m/s) or `trajectory`",
-                ));
-            }
-            None => crate::vehicle::constant_trajectory(key, self.speed, self.entry_time)?,
-            Some(k) => {
-                let ok = k.t_s.len() >= 2
-                    && k.t_s.len() == k.x_m.len()
-                    && k.t_s.iter().chain(&k.x_m).all(|v| v.is_finite())
-                    && k.t_s.windows(2).all(|w| w[1] > w[0])
-                    && k.x_m.windows(2).all(|w| w[1] >= w[0]);
-                if !ok {
-                    return Err(SimError::invalid(
-                        format!("{key}.trajectory"),
-                        "needs t_s strictly increasing and x_m non-decreasing, as many of each, \
-                         at least two, all finite",
-                    ));
-                }
-                crate::Trajectory::Monotone { t: k.t_s.clone(), x: k.x_m.clone() }
-            }
-        };
-        RigidBodyVehicle::with_key(&t.params.with_gvw_factor(f), tr, self.lane, key)
     }
 }
 
@@ -432,25 +345,9 @@ mod tests {
     }
 
     #[test]
-    fn extreme_gvw_factors_are_refused_naming_the_key() {
-        let c = FleetVehicleConfig {
-            speed: 20.0,
-            entry_time: 0.0,
-            lane: 0,
-            gvw_factor: 1e300,
-            trajectory: None,
-        };
-        let e = c.build("truck_3", "vehicle[2]").unwrap_err().to_string();
-        assert!(e.contains("`vehicle[2].gvw_factor`"), "{e}");
+    fn extreme_gvw_bounds_are_refused_naming_the_key() {
         let v = GvwVariation { max_factor: 1e300, ..GvwVariation::default() };
         assert!(v.validate("fleet.gvw").unwrap_err().to_string().contains("fleet.gvw.max_factor"));
-        // The extremes accepted build for every type.
-        for t in library() {
-            for f in [MIN_GVW_FACTOR, MAX_GVW_FACTOR] {
-                let c = FleetVehicleConfig { gvw_factor: f, ..c.clone() };
-                c.build(t.name, "vehicle[0]").unwrap();
-            }
-        }
     }
 
     #[test]

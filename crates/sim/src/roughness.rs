@@ -32,7 +32,7 @@ pub const MAX_ABS_X: f64 = 1e7;
 pub const MAX_GD_N0: f64 = 1.0;
 /// A number for an error message: plain when of ordinary size, else in exponent form (so that
 /// 1e300 does not print as 301 digits).
-pub(crate) fn num(v: f64) -> String {
+pub fn num(v: f64) -> String {
     if v == 0.0 || (1e-6..1e9).contains(&v.abs()) { format!("{v}") } else { format!("{v:e}") }
 }
 

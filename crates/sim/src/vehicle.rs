@@ -16,8 +16,6 @@
 //! previous step and lifted at this one); [`RigidBodyVehicle::lifted_steps`] counts wheel-steps
 //! spent in the air.
 
-use serde::{Deserialize, Serialize};
-
 use crate::SimError;
 use crate::interface::{LateralPath, Trajectory, Vehicle};
 use crate::roughness::num;
@@ -51,9 +49,8 @@ fn in_range(key: String, v: f64, zero_ok: bool, max: f64) -> Result<(), SimError
     Err(SimError::invalid(key, format!("must be {low} and at most {max:e}, got {}", num(v))))
 }
 
-/// One axle (both wheels), as in the scenario's `[[vehicle.axle]]` table.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// One axle (both wheels). (A scenario's `[[vehicle.axle]]` table is read by `daf-study`.)
+#[derive(Clone, Debug, PartialEq)]
 pub struct AxleParams {
     /// m behind the front axle (the front axle has 0).
     pub position: f64,
@@ -74,15 +71,13 @@ pub struct AxleParams {
 }
 
 /// A rigid-body vehicle's parameters (docs/scenario.md `model = "rigid_body"`).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct RigidBodyParams {
     /// Body pitch inertia about its centre of gravity, kg·m².
     pub pitch_inertia: f64,
     /// Body roll inertia, kg·m².
     pub roll_inertia: f64,
     /// The axles, front first.
-    #[serde(rename = "axle")]
     pub axles: Vec<AxleParams>,
 }
 
@@ -188,44 +183,6 @@ impl RigidBodyParams {
             return Err(SimError::invalid(key("axle"), "axles must not all sit at position 0"));
         }
         Ok(())
-    }
-}
-
-/// `[[vehicle]] model = "rigid_body"` of a scenario (docs/scenario.md): the parameters of
-/// [`RigidBodyParams`] plus the motion and the lane.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RigidBodyConfig {
-    /// m/s, constant.
-    pub speed: f64,
-    /// s: when the front axle reaches the left support (default 0).
-    #[serde(default)]
-    pub entry_time: f64,
-    /// Lane (default 0): the wheels run on tracks `2·lane` (left) and `2·lane + 1` (right).
-    #[serde(default)]
-    pub lane: usize,
-    /// Body pitch inertia, kg·m².
-    pub pitch_inertia: f64,
-    /// Body roll inertia, kg·m².
-    pub roll_inertia: f64,
-    /// `[[vehicle.axle]]`, front first.
-    pub axle: Vec<AxleParams>,
-}
-
-impl RigidBodyConfig {
-    /// The vehicle's parameters.
-    pub fn params(&self) -> RigidBodyParams {
-        RigidBodyParams {
-            pitch_inertia: self.pitch_inertia,
-            roll_inertia: self.roll_inertia,
-            axles: self.axle.clone(),
-        }
-    }
-
-    /// Validate (errors named under `key`, e.g. `vehicle[1].axle[0].load`) and build.
-    pub fn build(&self, key: &str) -> Result<RigidBodyVehicle, SimError> {
-        let tr = constant_trajectory(key, self.speed, self.entry_time)?;
-        RigidBodyVehicle::with_key(&self.params(), tr, self.lane, key)
     }
 }
 

@@ -53,6 +53,7 @@ pub mod csv_io;
 pub mod deck;
 pub mod error;
 pub mod fits;
+pub mod fleet_config;
 pub mod manifest;
 pub mod merge;
 pub mod pass;

@@ -126,7 +126,9 @@ pub fn vehicles_from_toml(
     value: toml::Spanned<toml::de::DeValue<'_>>,
     prefix: &str,
 ) -> Result<Vec<VehicleConfig>, StudyError> {
-    use crate::vehicle_config::{MovingForceConfig, SprungMassConfig};
+    use crate::vehicle_config::{
+        FleetVehicleConfig, MovingForceConfig, RigidBodyConfig, SprungMassConfig,
+    };
     use toml::de::{DeValue, ValueDeserializer};
     let toml::de::DeValue::Array(items) = value.into_inner() else {
         return Err(scenario_error(prefix, "must be an array of tables (`[[vehicle]]`)"));
@@ -158,14 +160,14 @@ pub fn vehicles_from_toml(
                         VehicleConfig::SprungMass(SprungMassConfig::deserialize(de).map_err(err)?)
                     }
                     _ => VehicleConfig::RigidBody(
-                        daf_sim::vehicle::RigidBodyConfig::deserialize(de).map_err(err)?,
+                        RigidBodyConfig::deserialize(de).map_err(err)?,
                     ),
                 }
             }
             m @ ("truck_2" | "truck_3" | "truck_4" | "truck_5" | "truck_6") => {
                 table.remove("model");
                 let de = ValueDeserializer::from(toml::Spanned::new(span, DeValue::Table(table)));
-                let c = daf_sim::fleet::FleetVehicleConfig::deserialize(de).map_err(err)?;
+                let c = FleetVehicleConfig::deserialize(de).map_err(err)?;
                 match m {
                     "truck_2" => VehicleConfig::Truck2(c),
                     "truck_3" => VehicleConfig::Truck3(c),

@@ -10,7 +10,7 @@
 use std::time::Instant;
 
 use daf_sim::coupling::{Activation, CoupledSolver, SolverOptions};
-use daf_sim::fleet::{GvwVariation, VehicleType};
+use daf_sim::fleet::VehicleType;
 use daf_sim::integrate::Integrator;
 use daf_sim::response::{DafMeasures, PeakRecorder, Recorder};
 use daf_sim::roughness::{ProfileGenerator, TrackModel};
@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::StudyError;
 use crate::deck::{BuiltDeck, DeckModel};
+pub use crate::fleet_config::FleetSection;
 use crate::roughness_config::{RoughnessConfig, TrackModelDef};
 use crate::scenario::Scenario;
 use crate::seeds::{Component, sample_rng};
@@ -68,23 +69,6 @@ impl Default for RoughnessSection {
             wheel_gauge: r.wheel_gauge,
             patch_length: r.patch_length,
         }
-    }
-}
-
-/// `[fleet]`: the vehicle types come from `[[traffic.class]]` by name; this sets their
-/// per-sample variation.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct FleetSection {
-    /// Scale each vehicle's axle loads by a random GVW factor (`[fleet.gvw]`).
-    pub vary_gvw: bool,
-    /// The GVW factor's distribution: N(1, cov²) truncated to `[min_factor, max_factor]`.
-    pub gvw: GvwVariation,
-}
-
-impl Default for FleetSection {
-    fn default() -> Self {
-        Self { vary_gvw: true, gvw: GvwVariation::default() }
     }
 }
 

@@ -1,12 +1,15 @@
 //! Vehicles as a `daf pass` scenario describes them (`[[vehicle]]`), internally tagged by
 //! `model`, and their validation into `daf-sim`'s [`Vehicle`]s. Errors name the key:
-//! `vehicle[2].mass: must be positive`.
+//! `vehicle[2].mass: must be positive`. `daf-sim` takes the typed parameters
+//! ([`RigidBodyParams`], a fleet [`daf_sim::fleet::VehicleType`] and a [`Trajectory`]).
 
 use serde::{Deserialize, Serialize};
 
+use daf_sim::fleet::{MAX_GVW_FACTOR, MIN_GVW_FACTOR};
 use daf_sim::loads::{MovingForce, SprungMass, Wheel};
-use daf_sim::vehicle::constant_trajectory;
-use daf_sim::{SimError, Vehicle};
+use daf_sim::roughness::num;
+use daf_sim::vehicle::{AxleParams, RigidBodyParams, constant_trajectory};
+use daf_sim::{RigidBodyVehicle, SimError, Trajectory, Vehicle};
 
 /// One `[[vehicle]]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -17,22 +20,22 @@ pub enum VehicleConfig {
     /// `model = "sprung_mass"`: a body on a spring and damper, optionally on a wheel.
     SprungMass(SprungMassConfig),
     /// `model = "rigid_body"`: the multi-axle 3-D vehicle with explicit parameters.
-    RigidBody(daf_sim::vehicle::RigidBodyConfig),
+    RigidBody(RigidBodyConfig),
     /// `model = "truck_2"`: the fleet library's 2-axle type.
     #[serde(rename = "truck_2")]
-    Truck2(daf_sim::fleet::FleetVehicleConfig),
+    Truck2(FleetVehicleConfig),
     /// `model = "truck_3"`: the fleet library's 3-axle type.
     #[serde(rename = "truck_3")]
-    Truck3(daf_sim::fleet::FleetVehicleConfig),
+    Truck3(FleetVehicleConfig),
     /// `model = "truck_4"`: the fleet library's 4-axle type.
     #[serde(rename = "truck_4")]
-    Truck4(daf_sim::fleet::FleetVehicleConfig),
+    Truck4(FleetVehicleConfig),
     /// `model = "truck_5"`: the fleet library's 5-axle type.
     #[serde(rename = "truck_5")]
-    Truck5(daf_sim::fleet::FleetVehicleConfig),
+    Truck5(FleetVehicleConfig),
     /// `model = "truck_6"`: the fleet library's 6-axle type.
     #[serde(rename = "truck_6")]
-    Truck6(daf_sim::fleet::FleetVehicleConfig),
+    Truck6(FleetVehicleConfig),
 }
 
 /// `model = "moving_force"`.
@@ -80,6 +83,167 @@ pub struct SprungMassConfig {
     /// Wheel track (default 0).
     #[serde(default)]
     pub track: usize,
+}
+
+/// `[[vehicle]] model = "rigid_body"` of a scenario (docs/scenario.md): the parameters of
+/// [`RigidBodyParams`] plus the motion and the lane.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodyConfig {
+    /// m/s, constant.
+    pub speed: f64,
+    /// s: when the front axle reaches the left support (default 0).
+    #[serde(default)]
+    pub entry_time: f64,
+    /// Lane (default 0): the wheels run on tracks `2·lane` (left) and `2·lane + 1` (right).
+    #[serde(default)]
+    pub lane: usize,
+    /// Body pitch inertia, kg·m².
+    pub pitch_inertia: f64,
+    /// Body roll inertia, kg·m².
+    pub roll_inertia: f64,
+    /// `[[vehicle.axle]]`, front first.
+    pub axle: Vec<AxleConfig>,
+}
+
+/// One `[[vehicle.axle]]` table: the keys of [`AxleParams`]. (Serde names it `AxleParams`, as
+/// its messages did when the physics read it.)
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename = "AxleParams", deny_unknown_fields)]
+pub struct AxleConfig {
+    /// m behind the front axle (the front axle has 0).
+    pub position: f64,
+    /// Static axle load, N (both wheels, unsprung weight included).
+    pub load: f64,
+    /// Unsprung mass of one wheel, kg.
+    pub wheel_mass: f64,
+    /// Per wheel, N/m.
+    pub suspension_stiffness: f64,
+    /// Per wheel, N·s/m.
+    pub suspension_damping: f64,
+    /// Per wheel, N/m.
+    pub tyre_stiffness: f64,
+    /// Per wheel, N·s/m.
+    pub tyre_damping: f64,
+    /// m from the vehicle's centre line to each wheel.
+    pub half_track: f64,
+}
+
+impl From<&AxleConfig> for AxleParams {
+    fn from(a: &AxleConfig) -> Self {
+        AxleParams {
+            position: a.position,
+            load: a.load,
+            wheel_mass: a.wheel_mass,
+            suspension_stiffness: a.suspension_stiffness,
+            suspension_damping: a.suspension_damping,
+            tyre_stiffness: a.tyre_stiffness,
+            tyre_damping: a.tyre_damping,
+            half_track: a.half_track,
+        }
+    }
+}
+
+impl RigidBodyConfig {
+    /// The vehicle's parameters.
+    pub fn params(&self) -> RigidBodyParams {
+        RigidBodyParams {
+            pitch_inertia: self.pitch_inertia,
+            roll_inertia: self.roll_inertia,
+            axles: self.axle.iter().map(AxleParams::from).collect(),
+        }
+    }
+
+    /// Validate (errors named under `key`, e.g. `vehicle[1].axle[0].load`) and build.
+    pub fn build(&self, key: &str) -> Result<RigidBodyVehicle, SimError> {
+        let tr = constant_trajectory(key, self.speed, self.entry_time)?;
+        RigidBodyVehicle::with_key(&self.params(), tr, self.lane, key)
+    }
+}
+
+/// `[[vehicle]] model = "<type name>"` of a scenario: a library vehicle with its motion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FleetVehicleConfig {
+    /// m/s, constant (absent when `trajectory` gives the motion).
+    #[serde(default = "nan", skip_serializing_if = "is_nan")]
+    pub speed: f64,
+    /// s: when the front axle reaches the left support (default 0).
+    #[serde(default)]
+    pub entry_time: f64,
+    /// Lane (default 0).
+    #[serde(default)]
+    pub lane: usize,
+    /// Gross weight as a multiple of the type's nominal one (default 1; see
+    /// [`RigidBodyParams::with_gvw_factor`]).
+    #[serde(default = "one")]
+    pub gvw_factor: f64,
+    /// The front axle's motion as knots instead of `speed` and `entry_time`: times (s) and
+    /// positions (m from the left support) joined by the monotone cubic the automaton's
+    /// vehicles follow (how a screened event is re-run by `daf pass`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<KnotsConfig>,
+}
+
+/// `trajectory = { t_s = [...], x_m = [...] }`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KnotsConfig {
+    /// s, strictly increasing, at least two.
+    pub t_s: Vec<f64>,
+    /// m, non-decreasing, one per time.
+    pub x_m: Vec<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn nan() -> f64 {
+    f64::NAN
+}
+
+fn is_nan(v: &f64) -> bool {
+    v.is_nan()
+}
+
+impl FleetVehicleConfig {
+    /// Build the library type `name`; errors named under `key` (e.g. `vehicle[0]`).
+    pub fn build(&self, name: &str, key: &str) -> Result<RigidBodyVehicle, SimError> {
+        let t = daf_sim::fleet::lookup(name, &format!("{key}.model"))?;
+        let f = self.gvw_factor;
+        if !(f.is_finite() && (MIN_GVW_FACTOR..=MAX_GVW_FACTOR).contains(&f)) {
+            return Err(SimError::invalid(
+                format!("{key}.gvw_factor"),
+                format!("must be in [{MIN_GVW_FACTOR}, {MAX_GVW_FACTOR}] (got {})", num(f)),
+            ));
+        }
+        let tr = match &self.trajectory {
+            None if self.speed.is_nan() => {
+                return Err(SimError::invalid(
+                    format!("{key}.speed"),
+                    "needs `speed` (m/s) or `trajectory`",
+                ));
+            }
+            None => constant_trajectory(key, self.speed, self.entry_time)?,
+            Some(k) => {
+                let ok = k.t_s.len() >= 2
+                    && k.t_s.len() == k.x_m.len()
+                    && k.t_s.iter().chain(&k.x_m).all(|v| v.is_finite())
+                    && k.t_s.windows(2).all(|w| w[1] > w[0])
+                    && k.x_m.windows(2).all(|w| w[1] >= w[0]);
+                if !ok {
+                    return Err(SimError::invalid(
+                        format!("{key}.trajectory"),
+                        "needs t_s strictly increasing and x_m non-decreasing, as many of each, \
+                         at least two, all finite",
+                    ));
+                }
+                Trajectory::Monotone { t: k.t_s.clone(), x: k.x_m.clone() }
+            }
+        };
+        RigidBodyVehicle::with_key(&t.params.with_gvw_factor(f), tr, self.lane, key)
+    }
 }
 
 impl VehicleConfig {
@@ -158,7 +322,7 @@ impl VehicleConfig {
     /// written out per variant because serde's internally tagged enums need static names (a
     /// hand-written deserializer would lose the spans the scenario errors are named from);
     /// a test ties them to [`daf_sim::fleet::DEFAULT_NAMES`].
-    pub fn fleet(&self) -> Option<(&'static str, &daf_sim::fleet::FleetVehicleConfig)> {
+    pub fn fleet(&self) -> Option<(&'static str, &FleetVehicleConfig)> {
         let [n2, n3, n4, n5, n6] = daf_sim::fleet::DEFAULT_NAMES;
         match self {
             VehicleConfig::Truck2(c) => Some((n2, c)),
@@ -190,7 +354,7 @@ fn non_negative(key: &str, name: &str, v: f64) -> Result<(), SimError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use daf_sim::fleet::{DEFAULT_NAMES, FleetVehicleConfig};
+    use daf_sim::fleet::DEFAULT_NAMES;
 
     #[test]
     fn fleet_tags_are_the_library_names() {
@@ -212,6 +376,26 @@ mod tests {
             trajectory: None,
         };
         assert!(VehicleConfig::Truck2(fc).fleet().is_some());
+    }
+
+    #[test]
+    fn extreme_gvw_factors_are_refused_naming_the_key() {
+        let c = FleetVehicleConfig {
+            speed: 20.0,
+            entry_time: 0.0,
+            lane: 0,
+            gvw_factor: 1e300,
+            trajectory: None,
+        };
+        let e = c.build("truck_3", "vehicle[2]").unwrap_err().to_string();
+        assert!(e.contains("`vehicle[2].gvw_factor`") && e.contains("1e300"), "{e}");
+        // The extremes accepted build for every type.
+        for t in daf_sim::fleet::library() {
+            for f in [MIN_GVW_FACTOR, MAX_GVW_FACTOR] {
+                let c = FleetVehicleConfig { gvw_factor: f, ..c.clone() };
+                c.build(t.name, "vehicle[0]").unwrap();
+            }
+        }
     }
 
     /// A fleet `VehicleConfig` deserialized from its tag, through serde's own value type.
