@@ -43,7 +43,7 @@ pub fn run(command: Command) -> Result<()> {
             sc.validate().map_err(|e| anyhow::Error::new(e).context(file.display().to_string()))?;
             print!("{}", sc.to_toml());
             eprintln!("daf: {}: valid; scenario hash {}", file.display(), sc.hash());
-            if sc.traffic.source == daf_sim::traffic::TrafficSource::Wim {
+            if sc.traffic.source == daf_study::traffic_config::TrafficSource::Wim {
                 let ctx = daf_study::physics::StudyContext::new(sc.clone())?;
                 if let Some(w) = &ctx.wim {
                     eprintln!("daf: {}", crate::cmd_wim::source_line(&sc, w));

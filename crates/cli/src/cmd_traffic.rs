@@ -8,9 +8,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use daf_sim::SimError;
-use daf_sim::traffic::{
-    RingRoad, TrafficConfig, TrafficSample, density_grid, vehicles_for_density,
-};
+use daf_sim::traffic::{RingRoad, TrafficSample, density_grid, vehicles_for_density};
+use daf_study::traffic_config::{TrafficSection, TrafficSource};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
 use rayon::prelude::*;
@@ -202,12 +201,12 @@ struct RunFile {
     /// Approach before the bridge, m.
     approach_length: f64,
     /// The automaton.
-    traffic: TrafficConfig,
+    traffic: TrafficSection,
 }
 
 impl Default for RunFile {
     fn default() -> Self {
-        Self { seed: 1, span: 30.0, approach_length: 25.0, traffic: TrafficConfig::default() }
+        Self { seed: 1, span: 30.0, approach_length: 25.0, traffic: TrafficSection::default() }
     }
 }
 
@@ -223,7 +222,7 @@ fn read_run_file(path: &Path) -> Result<RunFile> {
 
 fn run_sample(a: RunArgs) -> Result<()> {
     let file = read_run_file(&a.config)?;
-    if file.traffic.source != daf_sim::traffic::TrafficSource::Automaton {
+    if file.traffic.source != TrafficSource::Automaton {
         return Err(bad_input(format!(
             "{}: traffic.source = \"wim\": `daf traffic run` runs the automaton; summarise a \
              record with `daf traffic wim`",

@@ -69,6 +69,7 @@ pub mod screen_fits;
 pub mod seeds;
 pub mod shard;
 pub mod simulation;
+pub mod traffic_config;
 pub mod vehicle_config;
 
 pub use analysis::{Analysis, analyse};

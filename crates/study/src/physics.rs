@@ -15,7 +15,7 @@ use daf_sim::integrate::Integrator;
 use daf_sim::response::{DafMeasures, PeakRecorder, Recorder};
 use daf_sim::roughness::{ProfileGenerator, TrackModel};
 use daf_sim::traffic::wim::{self, WimSource, WimSourceOptions, WindowChoice};
-use daf_sim::traffic::{Traffic, TrafficConfig, TrafficSource, sample_window};
+use daf_sim::traffic::{Traffic, sample_window};
 use daf_sim::{LaneChange, LateralPath, Road, SmoothRoad, Vehicle};
 use rand::rngs::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -29,7 +29,8 @@ use crate::seeds::{Component, sample_rng};
 use crate::simulation::IntegratorName;
 
 /// `[traffic]`: the cellular automaton and the sample window (`docs/traffic.md`).
-pub type TrafficSection = TrafficConfig;
+pub use crate::traffic_config::TrafficSection;
+use crate::traffic_config::TrafficSource;
 
 /// `[roughness]`: profile options shared by every class; the class comes from
 /// `study.classes`, the phases from the sample's own stream, the lanes from `traffic.lanes`.

@@ -290,7 +290,7 @@ fn small_samples_skip_fits_with_a_reason() {
 /// in turn on a smooth road.
 fn wim_scenario(format: daf_sim::traffic::wim::WimFormat, file: &str) -> Scenario {
     use daf_sim::traffic::wim::WindowChoice;
-    use daf_sim::traffic::{TrafficSource, WimConfig};
+    use daf_study::traffic_config::{TrafficSource, WimConfig};
     // The line beam: the reference below is the beam's closed-form influence line.
     let mut sc =
         Scenario { bridge: daf_study::deck::BridgeSection::default(), ..Default::default() };

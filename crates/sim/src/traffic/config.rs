@@ -1,29 +1,26 @@
-//! The `[traffic]` table: what a user writes ([`TrafficConfig`]), its defaults, and its
-//! validation into the checked [`Traffic`] that the automaton runs on.
+//! The automaton's typed parameters ([`TrafficConfig`]), their defaults (the paper's case),
+//! and their validation into the checked [`Traffic`] that the automaton runs on. The scenario's
+//! `[traffic]` table (serde, `traffic.source`, `[traffic.wim]`) is read by `daf-study`
+//! (`daf_study::traffic_config`); the errors here name the parameters by their scenario keys
+//! (`traffic.flow`), which `daf traffic run` shares.
 
-use serde::{Deserialize, Serialize};
-
-use super::wim_config::{TrafficSource, WimConfig};
 use crate::{SimError, fleet};
 
 /// One class of vehicle in the traffic mix. The automaton only needs its length (how many cells
 /// it covers) and its share; the dynamics look the vehicle up by `name` in the fleet, and its
 /// length and front overhang default to that type's.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct VehicleClass {
     /// Fleet type name (see `daf_sim::fleet`).
     pub name: String,
     /// Bumper-to-bumper length, m (default: the fleet type's). The vehicle covers
     /// `ceil(length / cell_length)` cells; it must hold the type's axles
     /// (`length ≥ front_overhang + last axle position`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub length: Option<f64>,
     /// Share of the mix (any non-negative weights; they are normalised).
     pub share: f64,
     /// Distance from the front bumper back to the front axle, m (default: the fleet type's).
     /// The trajectory handed to the dynamics is that of the front axle.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub front_overhang: Option<f64>,
 }
 
@@ -65,8 +62,7 @@ pub fn default_classes() -> Vec<VehicleClass> {
 }
 
 /// Which road the automaton runs on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Boundary {
     /// An open road: vehicles arrive at the upstream end with the headway model and leave at
     /// the downstream end.
@@ -77,8 +73,7 @@ pub enum Boundary {
 }
 
 /// When the window of a sample starts, once the warm-up is over.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum WindowStart {
     /// At the first update at which no vehicle has any part on the bridge or on its approach
     /// (`-approach_length ..= span`): the bridge starts at rest and unloaded, as the coupled
@@ -103,10 +98,9 @@ impl WindowStart {
     }
 }
 
-/// The `[traffic]` table. Every key has a default (the case documented in `docs/traffic.md`);
-/// unknown keys are refused.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+/// The automaton's parameters, one per key of the scenario's `[traffic]` table (the defaults
+/// are the case documented in `docs/traffic.md`).
+#[derive(Clone, Debug, PartialEq)]
 pub struct TrafficConfig {
     /// Number of lanes, all in +x; lane 0 is the slow lane.
     pub lanes: usize,
@@ -154,15 +148,7 @@ pub struct TrafficConfig {
     /// by its end); a window with fewer is skipped and the search goes on.
     pub min_vehicles: usize,
     /// The vehicle classes and their shares (`[[traffic.class]]`).
-    #[serde(rename = "class")]
     pub classes: Vec<VehicleClass>,
-    /// `"automaton"` (default) or `"wim"`: the study's vehicles come from the record of
-    /// `[traffic.wim]` instead of the automaton.
-    #[serde(skip_serializing_if = "TrafficSource::is_automaton")]
-    pub source: TrafficSource,
-    /// `[traffic.wim]`: the weigh-in-motion record (read with `source = "wim"`).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub wim: Option<WimConfig>,
 }
 
 impl Default for TrafficConfig {
@@ -191,8 +177,6 @@ impl Default for TrafficConfig {
             max_wait: 600.0,
             min_vehicles: 1,
             classes: default_classes(),
-            source: TrafficSource::Automaton,
-            wim: None,
         }
     }
 }
@@ -412,16 +396,6 @@ impl TrafficConfig {
         let warmup_steps = steps("traffic.warmup", c.warmup, c.time_step)?;
         let window_steps = steps("traffic.duration", c.duration, c.time_step)?.max(1);
         let max_wait_steps = steps("traffic.max_wait", c.max_wait, c.time_step)?;
-        match (c.source, &c.wim) {
-            (TrafficSource::Wim, None) => {
-                return Err(SimError::invalid(
-                    "traffic.wim",
-                    "source = \"wim\" needs a [traffic.wim] table with `file` and `format`",
-                ));
-            }
-            (_, Some(w)) => w.validate()?,
-            _ => {}
-        }
         let classes = self.classes()?;
         let traffic =
             Traffic { config: c.clone(), warmup_steps, window_steps, max_wait_steps, classes };

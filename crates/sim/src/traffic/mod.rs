@@ -3,12 +3,13 @@
 //!
 //! - [`ca`]: the automaton (cells, multi-cell vehicles, symmetric STCA lane changes,
 //!   Nagel–Schreckenberg with slowdown `p`), open road or ring.
-//! - [`config`]: the `[traffic]` table and its validation.
+//! - [`config`]: the automaton's typed parameters and their validation (the scenario's
+//!   `[traffic]` table is read by `daf-study`).
 //! - [`ring`]: random placement on a ring and the fundamental diagram.
 //! - [`stream`]: the open road run continuously (the static screening of long traffic).
 //! - [`window`]: one sample — warm-up, the window over the bridge, trajectories.
-//! - [`wim`]: weigh-in-motion records (CASTOR, CSV) as the traffic instead of the automaton;
-//!   [`wim_config`]: the `traffic.source` and `[traffic.wim]` keys.
+//! - [`wim`]: weigh-in-motion records (CASTOR, CSV) as the traffic instead of the automaton
+//!   (the `traffic.source` and `[traffic.wim]` keys are read by `daf-study`).
 //!
 //! The study calls [`TrafficConfig::validate`] once and [`sample_window`] per sample with that
 //! sample's own generator. `docs/traffic.md` documents the rules, the arrival model, the
@@ -19,7 +20,6 @@ pub mod config;
 pub mod ring;
 pub mod stream;
 pub mod wim;
-pub mod wim_config;
 pub mod window;
 
 pub use ca::{Automaton, CaVehicle, StepReport};
@@ -41,5 +41,4 @@ fn own_generator<R: rand::Rng + ?Sized>(rng: &mut R) -> rand::rngs::ChaCha8Rng {
 }
 
 pub use stream::RoadStream;
-pub use wim_config::{TrafficSource, WimConfig};
 pub use window::{LaneSwitch, TrafficSample, TrafficStats, WindowVehicle, sample_window};
