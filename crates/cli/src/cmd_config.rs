@@ -40,14 +40,14 @@ pub fn run(command: Command) -> Result<()> {
         }
         Command::Check { file } => {
             let sc = load_scenario(Some(&file))?;
-            sc.validate().map_err(|e| anyhow::Error::new(e).context(file.display().to_string()))?;
+            // The study's context is what `Scenario::validate` builds to check the physics:
+            // built once here, it also gives the WIM record's line (the deck is built once).
+            let ctx = daf_study::physics::StudyContext::new(sc.clone())
+                .map_err(|e| anyhow::Error::new(e).context(file.display().to_string()))?;
             print!("{}", sc.to_toml());
             eprintln!("daf: {}: valid; scenario hash {}", file.display(), sc.hash());
-            if sc.traffic.source == daf_study::traffic_config::TrafficSource::Wim {
-                let ctx = daf_study::physics::StudyContext::new(sc.clone())?;
-                if let Some(w) = &ctx.wim {
-                    eprintln!("daf: {}", crate::cmd_wim::source_line(&sc, w));
-                }
+            if let Some(w) = &ctx.wim {
+                eprintln!("daf: {}", crate::cmd_wim::source_line(&sc, w));
             }
             Ok(())
         }

@@ -14,7 +14,7 @@ use daf_sim::roughness::{
 /// The names `[roughness] tracks` takes, for `#[serde(with = "TrackModelDef")]` on a
 /// [`TrackModel`] field: `"identical"`, `"independent"`, `"coherent"`.
 #[derive(Serialize, Deserialize)]
-#[serde(remote = "TrackModel", rename_all = "lowercase")]
+#[serde(remote = "TrackModel", rename = "TrackModel", rename_all = "lowercase")]
 pub enum TrackModelDef {
     /// [`TrackModel::Identical`].
     Identical,

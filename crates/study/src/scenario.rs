@@ -1,8 +1,9 @@
 //! The study's scenario: a TOML file whose every key has a default (the paper's case), parsed
 //! with `deny_unknown_fields` and validated into a checked value before anything runs.
 //!
-//! Errors name the key (`study.samples`) and the line; the physics sections reuse the
-//! simulation crate's own config types so that `daf pass` and `daf run` read the same keys.
+//! Errors name the key (`study.samples`) and the line. The physics sections are this crate's
+//! tables (`deck`, `traffic_config`, `roughness_config`, `fleet_config`, `physics`), mapped onto
+//! `daf-sim`'s typed parameters; `daf pass` and `daf run` share them where their keys agree.
 
 use serde::{Deserialize, Serialize};
 
