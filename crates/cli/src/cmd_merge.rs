@@ -5,10 +5,13 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use daf_study::Scenario;
-use daf_study::manifest::{Manifest, Timings};
+use daf_study::manifest::{Manifest, ScreeningCounts, Timings};
 use daf_study::merge::{ShardInput, merge_shards};
 use daf_study::physics::StudyContext;
 use daf_study::samples::{from_csv, to_csv};
+use daf_study::scenario::StudyMethod;
+use daf_study::screen::ScreenSetup;
+use daf_study::screen_merge::{SHARD_FILES, ScreenShard, merge_screened};
 use daf_study::shard::Shard;
 
 use crate::cmd_run::{build_id, clear_outputs, fit_and_report, thread_pool};
@@ -45,6 +48,7 @@ pub fn run(a: Args) -> Result<()> {
     let mut shards = Vec::new();
     let mut scenario: Option<(Scenario, String)> = None;
     let mut incomplete = Vec::new();
+    let mut screened = Vec::new();
     for dir in &a.dirs {
         let name = dir.display().to_string();
         // A typo is not a shard that died: only an existing folder can be an incomplete shard.
@@ -70,6 +74,19 @@ pub fn run(a: Args) -> Result<()> {
                 name, manifest.scenario_hash
             )));
         }
+        if sc.study.method == StudyMethod::Screened {
+            let [daily_csv, events_csv] = SHARD_FILES.map(|f| read(&dir.join(f)));
+            screened.push(ScreenShard {
+                name: name.clone(),
+                manifest,
+                daily_csv: daily_csv?,
+                events_csv: events_csv?,
+            });
+            if scenario.is_none() {
+                scenario = Some((sc, name.clone()));
+            }
+            continue;
+        }
         let cpath = dir.join("samples.csv");
         let text = read(&cpath)?;
         check_samples_checksum(&name, &manifest, &text)?;
@@ -92,6 +109,21 @@ pub fn run(a: Args) -> Result<()> {
         )));
     };
     let ctx = StudyContext::new(sc)?;
+    if ctx.scenario.study.method == StudyMethod::Screened {
+        if !shards.is_empty() {
+            return Err(bad_input(format!(
+                "{}: a study of windows among the shards of a screened study",
+                shards[0].name
+            )));
+        }
+        return merge_screened_dirs(&ctx, &screened, &a, &progress, total);
+    }
+    if let Some(s) = screened.first() {
+        return Err(bad_input(format!(
+            "{}: a screened study among the shards of a study of windows",
+            s.name
+        )));
+    }
     let rows = merge_shards(&shards, &ctx.scenario.output.locations, ctx.outputs_per_location())?;
     if shards[0].manifest.build != build_id() {
         progress.stage(
@@ -128,6 +160,62 @@ pub fn run(a: Args) -> Result<()> {
     manifest.merged_from =
         shards.iter().map(|s| format!("{} ({})", s.name, s.manifest.shard)).collect();
     fit_and_report(&ctx, rows, &a.out, &pool, &progress, &mut manifest)?;
+    manifest.timings.total_s = total.elapsed().as_secs_f64();
+    write_atomic(&a.out.join("manifest.json"), manifest.to_json().as_bytes())?;
+    progress.stage(&format!("wrote {}", a.out.display()));
+    crate::cmd_run::print_json(a.json, &a.out)
+}
+
+/// `daf merge` of the shards of a screened study: the days joined in order, then the fits and
+/// the report of the whole study.
+fn merge_screened_dirs(
+    ctx: &StudyContext,
+    shards: &[ScreenShard],
+    a: &Args,
+    progress: &Progress,
+    total: Instant,
+) -> Result<()> {
+    let sc = &ctx.scenario;
+    let setup = ScreenSetup::new(ctx)?;
+    let merged = merge_screened(shards, setup.outputs(), &sc.study.classes, sc.screening.days)?;
+    let pool = thread_pool(a.jobs)?;
+    let _lock = lock_dir(&a.out, "--out")?;
+    prepare_out_dir(&a.out, a.force)?;
+    clear_outputs(&a.out)?;
+    write_atomic(&a.out.join("scenario.toml"), sc.to_toml().as_bytes())?;
+    let mut timings = Timings::default();
+    let mut counts = ScreeningCounts::default();
+    for s in shards {
+        let t = &s.manifest.timings.samples;
+        timings.samples.wall_s = timings.samples.wall_s.max(t.wall_s);
+        timings.samples.samples += t.samples;
+        let c = s.manifest.screening.unwrap_or_default();
+        counts.crossings += c.crossings;
+        counts.events += c.events;
+        counts.reruns += c.reruns;
+    }
+    let mut manifest = Manifest::new(
+        sc,
+        build_id(),
+        Shard::WHOLE,
+        Shard::WHOLE.indices(sc.screening.days),
+        pool.current_num_threads(),
+        timings,
+    );
+    manifest.screening = Some(counts);
+    manifest.merged_from =
+        shards.iter().map(|s| format!("{} ({})", s.name, s.manifest.shard)).collect();
+    crate::cmd_screen::write_merged(&merged.days, &a.out, &mut manifest)?;
+    progress.stage(&format!("merged {} shards, {} days", shards.len(), merged.days.len()));
+    crate::cmd_screen::fit_and_report(
+        ctx,
+        &merged.series,
+        counts,
+        &a.out,
+        &pool,
+        progress,
+        &mut manifest,
+    )?;
     manifest.timings.total_s = total.elapsed().as_secs_f64();
     write_atomic(&a.out.join("manifest.json"), manifest.to_json().as_bytes())?;
     progress.stage(&format!("wrote {}", a.out.display()));

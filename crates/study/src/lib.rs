@@ -64,6 +64,7 @@ pub mod samples;
 pub mod scenario;
 pub mod screen;
 pub mod screen_fits;
+pub mod screen_merge;
 pub mod seeds;
 pub mod shard;
 pub mod simulation;

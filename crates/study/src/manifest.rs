@@ -2,6 +2,8 @@
 //! sample indices — and where its time went. Written last, so a folder without it is not a
 //! finished run.
 
+use std::collections::BTreeMap;
+
 use serde::{Deserialize, Serialize};
 
 use crate::StudyError;
@@ -37,12 +39,30 @@ pub struct Manifest {
     /// SHA-256 (hex) of this folder's `samples.csv`, which `daf merge` checks before using it.
     #[serde(default)]
     pub samples_sha256: String,
+    /// SHA-256 (hex) of the screened study's result files (`daily_maxima.csv`, `events.csv`),
+    /// which `daf merge` checks; empty for a study of windows.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub files_sha256: BTreeMap<String, String>,
+    /// The screened study's traffic counts (none for a study of windows).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub screening: Option<ScreeningCounts>,
     /// Shard folders merged into this one (empty unless made by `daf merge`).
     pub merged_from: Vec<String>,
     /// Worker threads.
     pub threads: usize,
     /// Per-stage timings, s.
     pub timings: Timings,
+}
+
+/// What a screened study's days held (summed over the shards by `daf merge`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ScreeningCounts {
+    /// Vehicles that reached the deck.
+    pub crossings: u64,
+    /// Events: spells of an occupied deck.
+    pub events: u64,
+    /// Events re-run with the coupled dynamics.
+    pub reruns: usize,
 }
 
 /// Per-stage timings of a run (s). The sample stage is split by thread time into traffic and
@@ -82,6 +102,8 @@ impl Manifest {
             sample_indices,
             fitted: false,
             samples_sha256: String::new(),
+            files_sha256: BTreeMap::new(),
+            screening: None,
             merged_from: Vec::new(),
             threads,
             timings,

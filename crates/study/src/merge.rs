@@ -22,69 +22,10 @@ pub fn merge_shards(
     locations: &[f64],
     outputs: usize,
 ) -> Result<Vec<SampleRow>, StudyError> {
-    let first = shards.first().ok_or_else(|| StudyError::Merge("no shard folders given".into()))?;
-    let m0 = &first.manifest;
-    for s in &shards[1..] {
-        let m = &s.manifest;
-        if m.scenario_hash != m0.scenario_hash {
-            return Err(StudyError::Merge(format!(
-                "{} has scenario hash {} but {} has {}: they are not shards of one study",
-                s.name, m.scenario_hash, first.name, m0.scenario_hash
-            )));
-        }
-        if m.build != m0.build {
-            return Err(StudyError::Merge(format!(
-                "{} was written by build {} but {} by build {}: shards of one study must come from \
-                 one `daf` binary (rerun the odd ones with the same binary)",
-                s.name,
-                short(&m.build),
-                first.name,
-                short(&m0.build)
-            )));
-        }
-        if m.shard.n != m0.shard.n {
-            return Err(StudyError::Merge(format!(
-                "{} is shard {} but {} is shard {}: different shard counts",
-                s.name, m.shard, first.name, m0.shard
-            )));
-        }
-    }
-    let n = m0.shard.n;
-    if let Some(s) = shards.iter().find(|s| s.manifest.shard.k == 0 || s.manifest.shard.k > n) {
-        return Err(StudyError::Merge(format!(
-            "{}: manifest names shard {}, not K/N with 1 <= K <= N",
-            s.name, s.manifest.shard
-        )));
-    }
-    let mut seen: Vec<Vec<&str>> = vec![Vec::new(); n];
-    for s in shards {
-        seen[s.manifest.shard.k - 1].push(&s.name);
-    }
-    let doubled: Vec<String> = seen
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.len() > 1)
-        .map(|(k, v)| format!("{}/{n} ({})", k + 1, v.join(", ")))
-        .collect();
-    if !doubled.is_empty() {
-        return Err(StudyError::Merge(format!(
-            "shard(s) given more than once: {}",
-            doubled.join("; ")
-        )));
-    }
-    let missing: Vec<String> = seen
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| v.is_empty())
-        .map(|(k, _)| format!("{}/{n}", k + 1))
-        .collect();
-    if !missing.is_empty() {
-        return Err(StudyError::Merge(format!(
-            "shard(s) missing: {} (scenario {}); rerun them with `daf run --shard K/{n}`",
-            missing.join(", "),
-            m0.scenario_hash
-        )));
-    }
+    let named: Vec<(&str, &Manifest)> =
+        shards.iter().map(|s| (s.name.as_str(), &s.manifest)).collect();
+    check_shard_set(&named)?;
+    let m0 = &shards[0].manifest;
     let mut rows = Vec::new();
     for s in shards {
         check_rows(s, m0, locations, outputs)?;
@@ -158,4 +99,72 @@ fn check_rows(
 /// The first 12 hex digits of a hash, for messages.
 fn short(h: &str) -> &str {
     &h[..h.len().min(12)]
+}
+
+/// The manifests of a set of shards (each with its folder's name) must be of one scenario and
+/// one build, of one shard count, each shard once and none missing.
+pub fn check_shard_set(shards: &[(&str, &Manifest)]) -> Result<(), StudyError> {
+    let (first_name, m0) =
+        *shards.first().ok_or_else(|| StudyError::Merge("no shard folders given".into()))?;
+    for &(name, m) in &shards[1..] {
+        if m.scenario_hash != m0.scenario_hash {
+            return Err(StudyError::Merge(format!(
+                "{} has scenario hash {} but {} has {}: they are not shards of one study",
+                name, m.scenario_hash, first_name, m0.scenario_hash
+            )));
+        }
+        if m.build != m0.build {
+            return Err(StudyError::Merge(format!(
+                "{} was written by build {} but {} by build {}: shards of one study must come from \
+                 one `daf` binary (rerun the odd ones with the same binary)",
+                name,
+                short(&m.build),
+                first_name,
+                short(&m0.build)
+            )));
+        }
+        if m.shard.n != m0.shard.n {
+            return Err(StudyError::Merge(format!(
+                "{} is shard {} but {} is shard {}: different shard counts",
+                name, m.shard, first_name, m0.shard
+            )));
+        }
+    }
+    let n = m0.shard.n;
+    if let Some((name, m)) = shards.iter().find(|(_, m)| m.shard.k == 0 || m.shard.k > n) {
+        return Err(StudyError::Merge(format!(
+            "{name}: manifest names shard {}, not K/N with 1 <= K <= N",
+            m.shard
+        )));
+    }
+    let mut seen: Vec<Vec<&str>> = vec![Vec::new(); n];
+    for &(name, m) in shards {
+        seen[m.shard.k - 1].push(name);
+    }
+    let doubled: Vec<String> = seen
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.len() > 1)
+        .map(|(k, v)| format!("{}/{n} ({})", k + 1, v.join(", ")))
+        .collect();
+    if !doubled.is_empty() {
+        return Err(StudyError::Merge(format!(
+            "shard(s) given more than once: {}",
+            doubled.join("; ")
+        )));
+    }
+    let missing: Vec<String> = seen
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.is_empty())
+        .map(|(k, _)| format!("{}/{n}", k + 1))
+        .collect();
+    if !missing.is_empty() {
+        return Err(StudyError::Merge(format!(
+            "shard(s) missing: {} (scenario {}); rerun them with `daf run --shard K/{n}`",
+            missing.join(", "),
+            m0.scenario_hash
+        )));
+    }
+    Ok(())
 }

@@ -6,6 +6,7 @@ mod fit_bm;
 mod pass;
 mod roughness;
 mod runs;
+mod screened;
 mod study;
 mod traffic;
 mod wim;
