@@ -162,22 +162,36 @@ fn blocks(input: &ScreenedInput) -> Vec<Block> {
         ]);
     }
     b.push(Block::Table(t));
-    let skipped: Vec<String> = f
-        .fits
-        .iter()
-        .filter_map(|x| match &x.outcome {
-            daf_study::fits::FitOutcome::Skipped { reason } => Some(format!(
-                "{} {} {} {}: {reason}",
+    // Skips of many fits share one reason up to their numbers: name every fit, and give each
+    // kind of reason once, with the first fit that has it.
+    let mut skipped: Vec<String> = Vec::new();
+    let mut kinds: Vec<(String, String)> = Vec::new();
+    for x in &f.fits {
+        if let daf_study::fits::FitOutcome::Skipped { reason } = &x.outcome {
+            let name = format!(
+                "{} {} {} {}",
                 x.effect,
                 x.class.as_deref().unwrap_or("-"),
                 fraction_label(x.fraction),
                 x.target
-            )),
-            _ => None,
-        })
-        .collect();
+            );
+            let kind: String =
+                reason.chars().filter(|c| !c.is_ascii_digit() && *c != '.').collect();
+            if !kinds.iter().any(|(k, _)| *k == kind) {
+                kinds.push((kind, format!("{name}: {reason}")));
+            }
+            skipped.push(name);
+        }
+    }
     if !skipped.is_empty() {
-        b.push(Block::Text(format!("Fits skipped: {}.", skipped.join("; "))));
+        let examples: Vec<&str> = kinds.iter().map(|(_, e)| e.as_str()).collect();
+        b.push(Block::Text(format!(
+            "Fits skipped ({} of {}): {}. Why, for the first of each kind: {}.",
+            skipped.len(),
+            f.fits.len(),
+            skipped.join(", "),
+            examples.join("; ")
+        )));
     }
     let rows: Vec<EventRow> = csv::Reader::from_reader(input.events_csv.as_bytes())
         .deserialize()

@@ -385,12 +385,28 @@ pub(crate) fn fit_one(sc: &Scenario, data: &[f64], seed: u64) -> Result<FitOutco
             reason: format!("value {} of the column is not finite", i + 1),
         });
     }
+    // A screened study fits daily maxima: its data come from days, its periods are years.
+    let screened = sc.study.method == crate::scenario::StudyMethod::Screened;
+    let screened_key = |k: String| match k.as_str() {
+        "fit.periods" if screened => "fit.return_periods_years".to_string(),
+        "fit.per_period" if screened => "study.days_per_year".to_string(),
+        _ => k,
+    };
     match fit_pot(data, &pot_options(sc, seed)) {
         Ok(fit) => Ok(FitOutcome::Fitted { fit: Box::new(fit) }),
-        Err(e) if is_data_limit(&e) => Ok(FitOutcome::Skipped { reason: skip_reason(&e) }),
-        Err(EvtError::InvalidParameter { param, reason }) => {
-            Err(StudyError::Scenario { key: FitKeys.key(param), reason: reason.render(&FitKeys) })
+        Err(e) if is_data_limit(&e) => {
+            let reason = skip_reason(&e);
+            let reason = if screened {
+                reason.replace("`study.samples`", "`screening.days`")
+            } else {
+                reason
+            };
+            Ok(FitOutcome::Skipped { reason })
         }
+        Err(EvtError::InvalidParameter { param, reason }) => Err(StudyError::Scenario {
+            key: screened_key(FitKeys.key(param)),
+            reason: reason.render(&FitKeys),
+        }),
         Err(e) => Err(e.into()),
     }
 }
