@@ -5,16 +5,18 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use daf_study::Scenario;
+use daf_study::StudyError;
 use daf_study::manifest::{Manifest, ScreeningCounts, Timings};
 use daf_study::merge::{ShardInput, merge_shards};
 use daf_study::physics::StudyContext;
 use daf_study::samples::{from_csv, to_csv};
 use daf_study::scenario::StudyMethod;
 use daf_study::screen::ScreenSetup;
-use daf_study::screen_merge::{SHARD_FILES, ScreenShard, merge_screened};
+use daf_study::screen_merge::{ScreenShard, merge_screened};
 use daf_study::shard::Shard;
 
 use crate::cmd_run::{build_id, clear_outputs, fit_and_report, thread_pool};
+use crate::cmd_screen::{EventPairs, Gathered, MergedFiles};
 use crate::exit::bad_input;
 use crate::lock::lock_dir;
 use crate::output::{prepare_out_dir, write_atomic};
@@ -75,13 +77,7 @@ pub fn run(a: Args) -> Result<()> {
             )));
         }
         if sc.study.method == StudyMethod::Screened {
-            let [daily_csv, events_csv] = SHARD_FILES.map(|f| read(&dir.join(f)));
-            screened.push(ScreenShard {
-                name: name.clone(),
-                manifest,
-                daily_csv: daily_csv?,
-                events_csv: events_csv?,
-            });
+            screened.push(ScreenShard { name: name.clone(), manifest, dir: dir.clone() });
             if scenario.is_none() {
                 scenario = Some((sc, name.clone()));
             }
@@ -177,7 +173,6 @@ fn merge_screened_dirs(
 ) -> Result<()> {
     let sc = &ctx.scenario;
     let setup = ScreenSetup::new(ctx)?;
-    let merged = merge_screened(shards, setup.outputs(), &sc.study.classes, sc.screening.days)?;
     let pool = thread_pool(a.jobs)?;
     let _lock = lock_dir(&a.out, "--out")?;
     prepare_out_dir(&a.out, a.force)?;
@@ -205,17 +200,17 @@ fn merge_screened_dirs(
     manifest.screening = Some(counts);
     manifest.merged_from =
         shards.iter().map(|s| format!("{} ({})", s.name, s.manifest.shard)).collect();
-    crate::cmd_screen::write_merged(&merged.days, &a.out, &mut manifest)?;
-    progress.stage(&format!("merged {} shards, {} days", shards.len(), merged.days.len()));
-    crate::cmd_screen::fit_and_report(
-        ctx,
-        &merged.series,
-        counts,
-        &a.out,
-        &pool,
-        progress,
-        &mut manifest,
-    )?;
+    let mut files = MergedFiles::create(&a.out)?;
+    let mut pairs = EventPairs::new(sc);
+    let series =
+        merge_screened(shards, setup.outputs(), &sc.study.classes, sc.screening.days, &mut |d| {
+            pairs.add(d);
+            files.add(d).map_err(|e| StudyError::Io(format!("cannot write the merged files: {e}")))
+        })?;
+    files.finish(&a.out, &mut manifest)?;
+    progress.stage(&format!("merged {} shards, {} days", shards.len(), sc.screening.days));
+    let days = Gathered { series: &series, events: &pairs.0, counts };
+    crate::cmd_screen::fit_and_report(ctx, days, &a.out, &pool, progress, &mut manifest)?;
     manifest.timings.total_s = total.elapsed().as_secs_f64();
     write_atomic(&a.out.join("manifest.json"), manifest.to_json().as_bytes())?;
     progress.stage(&format!("wrote {}", a.out.display()));

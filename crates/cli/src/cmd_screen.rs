@@ -2,13 +2,15 @@
 //! chunks (screened and their events re-run in parallel), `daily_maxima.csv` and `events.csv`
 //! streamed as the chunks finish, then the fits, the ratios and the report.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
+use daf_study::Scenario;
 use daf_study::manifest::{Manifest, ScreeningCounts, Timings, sha256_hex};
 use daf_study::physics::StudyContext;
-use daf_study::screen::{DayResult, ScreenSetup, run_days, targets};
+use daf_study::screen::{DayResult, EventRow, ScreenSetup, run_days, targets};
 use daf_study::screen_fits::{DailySeries, ScreenedFits, fit_screened, fits_json};
 use daf_study::screen_merge::SHARD_FILES;
 use daf_study::shard::Shard;
@@ -35,6 +37,7 @@ pub fn run_screened(
     let mut daily = csv::Writer::from_writer(AtomicFile::create(&out.join("daily_maxima.csv"))?);
     let mut events = csv::Writer::from_writer(AtomicFile::create(&out.join("events.csv"))?);
     let mut series = DailySeries::new(setup.outputs().len(), &sc.study.classes);
+    let mut pairs = EventPairs::new(sc);
     let (mut crossings, mut n_events, mut reruns) = (0u64, 0u64, 0usize);
     // Chunks of a few days per thread: memory stays that of one chunk however many days run.
     let chunk = 8 * pool.current_num_threads().max(1);
@@ -52,6 +55,7 @@ pub fn run_screened(
             n_events += d.events;
             reruns += d.reruns;
             series.push(d);
+            pairs.add(d);
         }
     }
     counter.finish();
@@ -86,7 +90,8 @@ pub fn run_screened(
         manifest.files_sha256.insert(name.to_string(), sha256_hex(&text));
     }
     if shard.is_whole() {
-        fit_and_report(ctx, &series, counts, out, pool, &progress, &mut manifest)?;
+        let days = Gathered { series: &series, events: &pairs.0, counts };
+        fit_and_report(ctx, days, out, pool, &progress, &mut manifest)?;
     } else {
         progress.stage(&format!("shard {shard} done; fits and report come from `daf merge`"));
     }
@@ -96,12 +101,21 @@ pub fn run_screened(
     Ok(())
 }
 
+/// What the days of a screened study gave the fits and the report.
+pub struct Gathered<'a> {
+    /// The daily maxima.
+    pub series: &'a DailySeries,
+    /// The events' (static, DAF) pairs (Fig. S1).
+    pub events: &'a BTreeMap<String, Vec<(f64, f64)>>,
+    /// The traffic counts.
+    pub counts: ScreeningCounts,
+}
+
 /// The fits of the daily series, `fits.json` and the report into `out` (a whole run or a
 /// merge), their timings and `fitted` in `manifest`.
 pub fn fit_and_report(
     ctx: &StudyContext,
-    series: &DailySeries,
-    counts: ScreeningCounts,
+    days: Gathered<'_>,
     out: &Path,
     pool: &rayon::ThreadPool,
     progress: &Progress,
@@ -111,7 +125,8 @@ pub fn fit_and_report(
     progress.stage("fits");
     let t = Instant::now();
     let girders = ctx.bridge.girders().len();
-    let fits: ScreenedFits = pool.install(|| fit_screened(sc, &targets(ctx), girders, series))?;
+    let fits: ScreenedFits =
+        pool.install(|| fit_screened(sc, &targets(ctx), girders, days.series))?;
     manifest.timings.statistics_s = t.elapsed().as_secs_f64();
     write_atomic(&out.join("fits.json"), fits_json(&fits).as_bytes())?;
     progress.stage("report");
@@ -119,11 +134,10 @@ pub fn fit_and_report(
     let report = daf_report::screened::render(&daf_report::screened::ScreenedInput {
         scenario: sc,
         fits: &fits,
-        events_csv: &std::fs::read_to_string(out.join("events.csv"))
-            .context("cannot read events.csv")?,
-        crossings: counts.crossings,
-        events: counts.events,
-        reruns: counts.reruns,
+        event_pairs: days.events,
+        crossings: days.counts.crossings,
+        events: days.counts.events,
+        reruns: days.counts.reruns,
     });
     let figures = out.join(crate::cmd_run::FIGURE_DIR);
     std::fs::create_dir_all(&figures)
@@ -138,23 +152,60 @@ pub fn fit_and_report(
     Ok(())
 }
 
-/// Write the merged days' `daily_maxima.csv` and `events.csv` into `out`, as an unsharded run
-/// writes them (rows in day order), and their checksums into `manifest`.
-pub fn write_merged(days: &[DayResult], out: &Path, manifest: &mut Manifest) -> Result<()> {
-    let mut daily = csv::Writer::from_writer(Vec::new());
-    let mut events = csv::Writer::from_writer(Vec::new());
-    for d in days {
+/// The re-run events' (static effect, DAF) at the report's location, per class, gathered a
+/// day at a time (docs/screening.md: the report's Fig. S1).
+pub struct EventPairs(pub BTreeMap<String, Vec<(f64, f64)>>, f64);
+
+impl EventPairs {
+    /// None yet, for the report location of `sc`.
+    pub fn new(sc: &Scenario) -> Self {
+        EventPairs(BTreeMap::new(), daf_report::screened::report_location(sc))
+    }
+
+    /// Add a day's events.
+    pub fn add(&mut self, d: &DayResult) {
+        let day: Vec<EventRow> = d.rows.iter().filter(|r| r.fraction == self.1).cloned().collect();
+        for (c, p) in daf_report::screened::governing_events(&day, self.1) {
+            self.0.entry(c).or_default().extend(p);
+        }
+    }
+}
+
+/// `daily_maxima.csv` and `events.csv` of a merge, written a day at a time.
+pub struct MergedFiles {
+    daily: csv::Writer<AtomicFile>,
+    events: csv::Writer<AtomicFile>,
+}
+
+impl MergedFiles {
+    /// Start both files in `out` (under temporary names until [`MergedFiles::finish`]).
+    pub fn create(out: &Path) -> Result<Self> {
+        Ok(MergedFiles {
+            daily: csv::Writer::from_writer(AtomicFile::create(&out.join(SHARD_FILES[0]))?),
+            events: csv::Writer::from_writer(AtomicFile::create(&out.join(SHARD_FILES[1]))?),
+        })
+    }
+
+    /// Write a day's rows.
+    pub fn add(&mut self, d: &DayResult) -> std::result::Result<(), csv::Error> {
         for r in &d.statics {
-            daily.serialize(r).context("cannot write daily_maxima.csv")?;
+            self.daily.serialize(r)?;
         }
         for r in &d.rows {
-            events.serialize(r).context("cannot write events.csv")?;
+            self.events.serialize(r)?;
         }
+        Ok(())
     }
-    for (name, w) in SHARD_FILES.iter().zip([daily, events]) {
-        let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("cannot write {name}: {e}"))?;
-        write_atomic(&out.join(name), &bytes)?;
-        manifest.files_sha256.insert(name.to_string(), sha256_hex(&bytes));
+
+    /// Rename both files into place and record their checksums in `manifest`.
+    pub fn finish(self, out: &Path, manifest: &mut Manifest) -> Result<()> {
+        for (name, w) in SHARD_FILES.iter().zip([self.daily, self.events]) {
+            w.into_inner().map_err(|e| anyhow::anyhow!("cannot write {name}: {e}"))?.finish()?;
+            let path = out.join(name);
+            let bytes =
+                std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+            manifest.files_sha256.insert(name.to_string(), sha256_hex(&bytes));
+        }
+        Ok(())
     }
-    Ok(())
 }

@@ -18,8 +18,9 @@ pub struct ScreenedInput<'a> {
     pub scenario: &'a Scenario,
     /// The fits and ratios.
     pub fits: &'a ScreenedFits,
-    /// `events.csv` as written.
-    pub events_csv: &'a str,
+    /// Per class, each re-run event's (static effect in m, DAF) at [`report_location`], its
+    /// governing member ([`governing_events`] of each day's rows, gathered as the days stream).
+    pub event_pairs: &'a BTreeMap<String, Vec<(f64, f64)>>,
     /// Vehicles that crossed the deck over all days.
     pub crossings: u64,
     /// Events over all days.
@@ -27,6 +28,20 @@ pub struct ScreenedInput<'a> {
     /// Events re-run (per class).
     pub reruns: usize,
 }
+
+/// The location the report's event figure is drawn at: the output location nearest midspan.
+pub fn report_location(sc: &Scenario) -> f64 {
+    sc.output
+        .locations
+        .iter()
+        .copied()
+        .min_by(|a, b| (a - 0.5).abs().total_cmp(&(b - 0.5).abs()))
+        .unwrap_or(0.5)
+}
+
+/// The most events per class drawn in Fig. S1 (the heaviest): a study of many years re-runs
+/// millions, which no figure shows; its statistics use them all.
+pub const MAX_PLOTTED: usize = 5000;
 
 /// Per (class, day, event) at one location: the governing member's row (largest static).
 pub fn governing_events(rows: &[EventRow], fraction: f64) -> BTreeMap<String, Vec<(f64, f64)>> {
@@ -105,12 +120,7 @@ pub fn render(input: &ScreenedInput) -> Rendered {
 fn blocks(input: &ScreenedInput) -> Vec<Block> {
     let sc = input.scenario;
     let f = input.fits;
-    let fr = &sc.output.locations;
-    let mid = fr
-        .iter()
-        .copied()
-        .min_by(|a, b| (a - 0.5).abs().total_cmp(&(b - 0.5).abs()))
-        .unwrap_or(0.5);
+    let mid = report_location(sc);
     let mut b = Vec::new();
     b.push(Block::Heading("Characteristic dynamic effects — screened study report".into()));
     let years = f.days as f64 / f.days_per_year;
@@ -193,11 +203,7 @@ fn blocks(input: &ScreenedInput) -> Vec<Block> {
             examples.join("; ")
         )));
     }
-    let rows: Vec<EventRow> = csv::Reader::from_reader(input.events_csv.as_bytes())
-        .deserialize()
-        .filter_map(Result::ok)
-        .collect();
-    let gov = governing_events(&rows, mid);
+    let gov = input.event_pairs;
     let mut chart = Chart::new()
         .title(format!(
             "DAF of the re-run events against their static effect, {}",
@@ -206,12 +212,20 @@ fn blocks(input: &ScreenedInput) -> Vec<Block> {
         .x_label("static effect s_max (mm)")
         .y_label("DAF = d_max / s_max");
     let mut trend = Vec::new();
+    let mut capped = false;
     for (i, (c, pts)) in gov.iter().enumerate() {
-        let x: Vec<f64> = pts.iter().map(|p| p.0 * 1e3).collect();
-        let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
+        let mut shown: Vec<(f64, f64)> = pts.clone();
+        if shown.len() > MAX_PLOTTED {
+            shown.sort_by(|a, b| b.0.total_cmp(&a.0));
+            shown.truncate(MAX_PLOTTED);
+            capped = true;
+        }
+        let x: Vec<f64> = shown.iter().map(|p| p.0 * 1e3).collect();
+        let y: Vec<f64> = shown.iter().map(|p| p.1).collect();
         chart.push(
             Series::scatter(&x, &y).color(PALETTE[i % PALETTE.len()]).label(format!("class {c}")),
         );
+        let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
         let rho = spearman(pts);
         let word = if rho < -0.1 {
             "falls"
@@ -233,10 +247,15 @@ fn blocks(input: &ScreenedInput) -> Vec<Block> {
     }
     b.push(Block::Figure { caption: "Fig. S1".into(), svg: chart.to_svg() });
     b.push(Block::Text(format!(
-        "Fig. S1: each point is a re-run event at {} (its governing member). The known finding \
+        "Fig. S1: each point is a re-run event at {} (its governing member){}. The known finding \
          (OBrien, Caprani and co-workers) is that the DAF falls as the static effect grows: \
          heavy events are less amplified. Here: {}.",
         fraction_label(mid),
+        if capped {
+            format!(", the {MAX_PLOTTED} heaviest of each class (the statistics use every event)")
+        } else {
+            String::new()
+        },
         trend.join("; ")
     )));
     if let Some((_, p)) = paper::TABLE4.iter().find(|(f, _)| (*f - mid).abs() < 1e-9) {

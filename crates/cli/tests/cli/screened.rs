@@ -112,24 +112,32 @@ fn a_screened_study_writes_its_files_and_its_shards_merge_to_it() {
     let mm: serde_json::Value = serde_json::from_str(&text(merged.join("manifest.json"))).unwrap();
     assert_eq!(mm["screening"], m["screening"]);
 
-    // A shard whose events.csv was cut is refused, naming the file.
+    // A shard whose events.csv was cut is refused, naming the file: through a record, by the
+    // line; at a line's end (every record whole), by its checksum.
     let s1 = dir.join("shard-1");
+    let s2 = dir.join("shard-2");
     let ev = text(s1.join("events.csv"));
-    fs::write(s1.join("events.csv"), &ev[..ev.len() / 2]).unwrap();
+    let half = ev.len() / 2;
+    let at_line = ev[..half].rfind('\n').unwrap() + 1;
     let again = dir.join("again");
-    let o = run(&[
-        "merge",
-        s1.to_str().unwrap(),
-        dir.join("shard-2").to_str().unwrap(),
-        "--out",
-        again.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
-    assert!(err.contains("events.csv") && err.contains("SHA-256"), "{err}");
+    for (cut, needle) in [(half, "line"), (at_line, "SHA-256")] {
+        fs::write(s1.join("events.csv"), &ev[..cut]).unwrap();
+        let o = run(&[
+            "merge",
+            s1.to_str().unwrap(),
+            s2.to_str().unwrap(),
+            "--out",
+            again.to_str().unwrap(),
+            "--force",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains("events.csv") && err.contains(needle), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!again.join("events.csv").exists(), "a failed merge left events.csv");
+    }
     // And a shard missing is named.
-    let o =
-        run(&["merge", dir.join("shard-2").to_str().unwrap(), "--out", again.to_str().unwrap()]);
+    let o = run(&["merge", s2.to_str().unwrap(), "--out", again.to_str().unwrap(), "--force"]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("missing: 1/2"), "{err}");
