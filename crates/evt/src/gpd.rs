@@ -85,13 +85,38 @@ pub fn log_likelihood(y: &[f64], sigma: f64, xi: f64) -> f64 {
             let a = yi * inv;
             s += a * (1.0 - 0.5 * xi * a);
         }
-    } else {
+    } else if xi.abs() < 0.05 {
         let k = xi * inv;
         let mut lmin = f64::INFINITY;
         for &yi in y {
             let t = k * yi;
             lmin = lmin.min(t);
             s += t.ln_1p();
+        }
+        if lmin <= -1.0 {
+            return f64::NEG_INFINITY;
+        }
+        s /= xi;
+    } else {
+        // One logarithm per eight exceedances, of the product of their `1 + ξy/σ`: the
+        // logarithms were most of the MCMC's time. Rounding `1 + t` costs at most 1.1e-16
+        // absolute per term in the sum, which the division by |ξ| ≥ 0.05 leaves below
+        // 2.2e-15 per exceedance (smaller ξ take `ln_1p` above, exact to the last bit).
+        let k = xi * inv;
+        let mut lmin = f64::INFINITY;
+        for chunk in y.chunks(8) {
+            let mut prod = 1.0;
+            for &yi in chunk {
+                let t = k * yi;
+                lmin = lmin.min(t);
+                prod *= 1.0 + t;
+            }
+            if prod > 1e-250 && prod < 1e250 {
+                s += prod.ln();
+            } else {
+                // Far out in the tail (or outside the support, found below): term by term.
+                s += chunk.iter().map(|&yi| (k * yi).ln_1p()).sum::<f64>();
+            }
         }
         if lmin <= -1.0 {
             return f64::NEG_INFINITY;
@@ -205,6 +230,32 @@ mod tests {
                 assert!((cdf(q, 1.3, xi) - p).abs() < 1e-12, "xi {xi} p {p}");
             }
         }
+    }
+
+    #[test]
+    fn likelihood_equals_the_sum_of_log_densities() {
+        // The likelihood multiplies eight `1 + ξy/σ` before one logarithm; the sum of the
+        // log-densities takes one `ln_1p` each. Rounding bounds the difference by
+        // ~n·1e-16/|ξ| absolute, so 1e-12 relative is tight for these sizes.
+        for &xi in &[-0.45, -0.051, -1e-4, 1e-10, 0.0012, 0.052, 0.3, 1.5] {
+            for &n in &[1usize, 3, 8, 13, 40, 1000] {
+                let y: Vec<f64> =
+                    (0..n).map(|i| 0.05 + 1.9 * (i as f64 + 0.5) / n as f64).collect();
+                let direct: f64 = y.iter().map(|&v| log_pdf(v, 0.9, xi)).sum();
+                let l = log_likelihood(&y, 0.9, xi);
+                assert!(
+                    (l - direct).abs() <= 1e-12 * direct.abs().max(1.0),
+                    "ξ {xi} n {n}: {l} vs {direct}"
+                );
+            }
+        }
+        // Products out of range fall back to one logarithm each.
+        let y = [1e40, 2e40, 3e40, 1e41, 5e40, 1e40, 7e40, 9e40, 1e40];
+        let direct: f64 = y.iter().map(|&v| log_pdf(v, 1.0, 1.5)).sum();
+        assert!((log_likelihood(&y, 1.0, 1.5) / direct - 1.0).abs() < 1e-13);
+        let y = [0.999, 0.9999, 0.99999, 0.999_999, 0.999, 0.9999, 0.99999, 0.999_999];
+        let direct: f64 = y.iter().map(|&v| log_pdf(v, 1.0, -1.0 + 1e-12)).sum();
+        assert!((log_likelihood(&y, 1.0, -1.0 + 1e-12) / direct - 1.0).abs() < 1e-12);
     }
 
     #[test]
