@@ -18,9 +18,9 @@ use daf_evt::{
 use daf_sim::SimError;
 use daf_sim::roughness::{ProfileGenerator, TrackModel};
 use daf_study::Scenario;
-use daf_study::roughness_config::RoughnessConfig;
 use daf_study::pass::{PassScenario, run_pass};
 use daf_study::physics::StudyContext;
+use daf_study::roughness_config::RoughnessConfig;
 use daf_study::samples::SampleRow;
 use daf_study::shard::Shard;
 use rand::SeedableRng;

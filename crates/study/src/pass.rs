@@ -159,9 +159,7 @@ pub fn vehicles_from_toml(
                     "sprung_mass" => {
                         VehicleConfig::SprungMass(SprungMassConfig::deserialize(de).map_err(err)?)
                     }
-                    _ => VehicleConfig::RigidBody(
-                        RigidBodyConfig::deserialize(de).map_err(err)?,
-                    ),
+                    _ => VehicleConfig::RigidBody(RigidBodyConfig::deserialize(de).map_err(err)?),
                 }
             }
             m @ ("truck_2" | "truck_3" | "truck_4" | "truck_5" | "truck_6") => {

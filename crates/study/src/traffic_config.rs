@@ -303,8 +303,9 @@ mod tests {
         let ring: TrafficSection =
             toml::from_str("boundary = \"ring\"\nwindow_start = \"empty_bridge\"").unwrap();
         assert_eq!((ring.boundary, ring.window_start), (Boundary::Ring, WindowStart::EmptyBridge));
-        let e = toml::from_str::<TrafficSection>("[[class]]\nname = \"truck_2\"\nshare = 1.0\nx = 2")
-            .unwrap_err();
+        let e =
+            toml::from_str::<TrafficSection>("[[class]]\nname = \"truck_2\"\nshare = 1.0\nx = 2")
+                .unwrap_err();
         assert!(e.to_string().contains("unknown field `x`"), "{e}");
     }
 
