@@ -53,14 +53,16 @@ pub fn run(command: Command) -> Result<()> {
         }
         Command::Event { file, day, event } => {
             let sc = load_scenario(Some(&file))?;
-            if day >= sc.screening.days {
-                return Err(bad_input(format!(
-                    "--day {day}: the study screens days 0 to {} (screening.days)",
-                    sc.screening.days.saturating_sub(1)
-                )));
-            }
+            // The context resolves `screening.days` against a record's calendar.
             let ctx = daf_study::physics::StudyContext::new(sc)
                 .map_err(|e| anyhow::Error::new(e).context(file.display().to_string()))?;
+            let days = ctx.scenario.screening.days;
+            if day >= days {
+                return Err(bad_input(format!(
+                    "--day {day}: the study screens days 0 to {} (screening.days)",
+                    days.saturating_sub(1)
+                )));
+            }
             let setup = daf_study::screen::ScreenSetup::new(&ctx)?;
             let text = daf_study::screen::event_pass_toml(&ctx, &setup, day, event).map_err(
                 |e| match e {

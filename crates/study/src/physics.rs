@@ -208,9 +208,16 @@ struct Parts {
 
 impl StudyContext {
     /// Validate the scenario and build what the samples share.
-    pub fn new(scenario: Scenario) -> Result<Self, StudyError> {
+    pub fn new(mut scenario: Scenario) -> Result<Self, StudyError> {
         scenario.validate_keys()?;
         let p = Self::build_parts(&scenario)?;
+        // A screened record's days: `screening.days` resolved to the count of calendar days
+        // used (0: all of them), so that shards and the manifest see the number.
+        if let Some(w) = &p.wim
+            && scenario.study.method == crate::scenario::StudyMethod::Screened
+        {
+            scenario.screening.days = crate::screen::record_days(scenario.screening.days, w)?;
+        }
         let f1_hz = p.bridge.frequencies().first().copied().unwrap_or(f64::NAN);
         Ok(Self {
             scenario,
@@ -241,6 +248,11 @@ impl StudyContext {
             TrafficSource::Wim => Some(wim_source(sc, bridge.length())?),
             TrafficSource::Automaton => None,
         };
+        if let Some(w) = &wim
+            && sc.study.method == crate::scenario::StudyMethod::Screened
+        {
+            crate::screen::record_days(sc.screening.days, w)?;
+        }
         let bad = |key: &str, reason: String| StudyError::Scenario { key: key.into(), reason };
         let half_track = types
             .iter()

@@ -227,7 +227,19 @@ fn bad(key: &str, reason: impl Into<String>) -> StudyError {
 impl Scenario {
     /// Parse a scenario from TOML text. Errors name the key and its line.
     pub fn from_toml_str(text: &str) -> Result<Self, StudyError> {
-        let sc: Scenario = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        let mut sc: Scenario = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
+        // With a record, a screened study takes all its calendar days unless `screening.days`
+        // is given: 0 says so until the study context reads the record and counts them.
+        if sc.traffic.source == daf_sim::traffic::TrafficSource::Wim {
+            let given = text
+                .parse::<toml::Table>()
+                .ok()
+                .and_then(|t| t.get("screening").and_then(|s| s.get("days")).cloned())
+                .is_some();
+            if !given {
+                sc.screening.days = 0;
+            }
+        }
         Ok(sc)
     }
 
@@ -288,7 +300,7 @@ impl Scenario {
                 ));
             }
         }
-        self.screening.validate()?;
+        self.screening.validate(self.traffic.source == daf_sim::traffic::TrafficSource::Wim)?;
         if self.study.method == StudyMethod::Screened
             && self.traffic.boundary == daf_sim::traffic::Boundary::Ring
         {

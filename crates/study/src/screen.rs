@@ -4,13 +4,17 @@
 //!
 //! Day `d` draws its automaton and gross weights from its own streams, so a day is the same
 //! whatever the thread or shard count; each re-run event draws its road from a stream keyed by
-//! (class, day, event).
+//! (class, day, event). With `traffic.source = "wim"` day `d` is the record's `d`-th calendar
+//! day and its vehicles are the record's (`docs/traffic.md`, "WIM records in the screened
+//! study"): nothing about the traffic is drawn.
 
 use std::collections::BTreeSet;
 
 use daf_sim::coupling::{CoupledSolver, SolverOptions};
 use daf_sim::response::{DafMeasures, PeakRecorder};
-use daf_sim::screening::{DayScreen, ScreenEvent, ScreenOptions, ScreenType, Screener, screen_day};
+use daf_sim::screening::{
+    DayScreen, ScreenEvent, ScreenOptions, ScreenType, Screener, screen_day, screen_feed,
+};
 use daf_sim::{LateralPath, Road, SmoothRoad, Trajectory, Vehicle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -20,12 +24,16 @@ use crate::fits::Target;
 use crate::physics::{StudyContext, last_exit};
 use crate::samples::girder_text;
 use crate::seeds::{Component, day_rng, event_rng};
+use daf_sim::screening::Peak;
+use daf_sim::traffic::wim::{self, WimSource};
 
 /// `[screening]`: the static screening of the screened study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ScreeningSection {
-    /// Days of traffic screened.
+    /// Days of traffic screened. With `traffic.source = "wim"`: the record's first `days`
+    /// calendar days, `0` (the default when a scenario file with a record leaves the key out)
+    /// for all of them; the study context resolves it to the count.
     pub days: usize,
     /// Largest events kept per day for each location and fit target, and re-run dynamically.
     pub top_per_day: usize,
@@ -45,10 +53,11 @@ impl Default for ScreeningSection {
 pub const MAX_DAYS: usize = 1_000_000;
 
 impl ScreeningSection {
-    /// Check the keys (errors name them).
-    pub fn validate(&self) -> Result<(), StudyError> {
+    /// Check the keys (errors name them). `record`: the traffic is a weigh-in-motion record,
+    /// for which `days = 0` means every day of it.
+    pub fn validate(&self, record: bool) -> Result<(), StudyError> {
         let bad = |key: &str, reason: String| StudyError::Scenario { key: key.into(), reason };
-        if self.days == 0 || self.days > MAX_DAYS {
+        if (self.days == 0 && !record) || self.days > MAX_DAYS {
             return Err(bad("screening.days", format!("{} is not in 1 ..= {MAX_DAYS}", self.days)));
         }
         if self.top_per_day == 0 || self.top_per_day > 100 {
@@ -74,7 +83,7 @@ impl ScreeningSection {
 /// One row of `daily_maxima.csv`: a day's largest static effect at one output.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct DailyRow {
-    /// Day (0-based).
+    /// Day (0-based; with a record, its calendar day counted from the first).
     pub day: usize,
     /// Output index (the coupled solver's order; not written).
     #[serde(skip)]
@@ -83,7 +92,7 @@ pub struct DailyRow {
     pub fraction: f64,
     /// Girder `1 … n` or `section`.
     pub girder: String,
-    /// m: the day's largest static effect.
+    /// m: the day's largest static effect (0 on a day no vehicle crossed).
     pub s_max_m: f64,
     /// s from the start of the day.
     pub t_s: f64,
@@ -155,21 +164,19 @@ pub struct ScreenSetup {
     opts: ScreenOptions,
     /// Per output: (fraction, girder) as the coupled solver orders them.
     outputs: Vec<(f64, Option<usize>)>,
+    /// Days screened (with a record, `screening.days` resolved against its calendar).
+    days: usize,
 }
 
 impl ScreenSetup {
     /// Build from the study's context (its deck, lanes, traffic classes and fit targets).
     pub fn new(ctx: &StudyContext) -> Result<Self, StudyError> {
         let sc = &ctx.scenario;
-        if ctx.wim.is_some() {
-            return Err(StudyError::Scenario {
-                key: "traffic.source".into(),
-                reason: "the screened study runs the automaton; a weigh-in-motion record is \
-                         not screened yet (use study.method = \"windows\")"
-                    .into(),
-            });
-        }
-        sc.screening.validate()?;
+        sc.screening.validate(ctx.wim.is_some())?;
+        let days = match &ctx.wim {
+            Some(w) => record_days(sc.screening.days, w)?,
+            None => sc.screening.days,
+        };
         if sc.traffic.lane_change_on_bridge {
             return Err(StudyError::Scenario {
                 key: "traffic.lane_change_on_bridge".into(),
@@ -191,7 +198,20 @@ impl ScreenSetup {
             });
         }
         let fractions = &sc.output.locations;
-        let screener = Screener::new(ctx.bridge.as_ref(), fractions, types, &ctx.lanes);
+        let mut screener = Screener::new(ctx.bridge.as_ref(), fractions, types, &ctx.lanes);
+        if let Some(w) = &ctx.wim {
+            // Each represented vehicle of the record brings its own wheels, registered in the
+            // record's order (the index its feed and its re-run use), at its lane's centre
+            // moved across by its recorded transverse position.
+            for i in 0..w.len() {
+                let v = w.vehicle(i, 0.0);
+                let built = v.build()?;
+                let y = ctx.lanes[v.lane] + v.lateral_offset_m.unwrap_or(0.0);
+                let own =
+                    screener.add_own(ctx.bridge.as_ref(), &ScreenType::of_vehicle(&built, 0.0), y);
+                debug_assert_eq!(own, i);
+            }
+        }
         let girders = ctx.bridge.girders().len();
         let per = if girders == 0 { 1 } else { girders + 1 };
         let mut outputs = Vec::new();
@@ -222,7 +242,12 @@ impl ScreenSetup {
             gvw: sc.fleet.vary_gvw.then_some(sc.fleet.gvw),
             prune: true,
         };
-        Ok(Self { screener, opts, outputs })
+        Ok(Self { screener, opts, outputs, days })
+    }
+
+    /// Days the study screens (`screening.days`, with a record resolved against its calendar).
+    pub fn days(&self) -> usize {
+        self.days
     }
 
     /// The outputs, (fraction, girder), in order.
@@ -235,12 +260,42 @@ impl ScreenSetup {
         &mut self.opts
     }
 
-    /// Screen day `day` statically (no dynamics).
+    /// Screen day `day` statically (no dynamics): a day of the automaton, or the record's
+    /// calendar day `day`.
     pub fn screen(&self, ctx: &StudyContext, day: usize) -> Result<DayScreen, StudyError> {
         let seed = ctx.scenario.study.seed;
-        let mut rng = day_rng(seed, day, Component::Traffic);
         let mut fleet = day_rng(seed, day, Component::Fleet);
+        if let Some(w) = &ctx.wim {
+            if day >= self.days {
+                return Err(StudyError::Scenario {
+                    key: "screening.days".into(),
+                    reason: format!("day {day}: the study screens {} day(s)", self.days),
+                });
+            }
+            // The record's day: its own midnight-to-midnight length whatever day_length says.
+            let opts = ScreenOptions { day_length: wim::DAY_S, ..self.opts.clone() };
+            let mut feed = w.day_feed(day, ctx.traffic.config.time_step)?;
+            return Ok(screen_feed(&mut feed, &self.screener, &opts, &mut fleet)?);
+        }
+        let mut rng = day_rng(seed, day, Component::Traffic);
         Ok(screen_day(&ctx.traffic, &self.screener, &self.opts, &mut rng, &mut fleet)?)
+    }
+}
+
+/// `screening.days` against a record's calendar: 0 for all its days, else at most as many as
+/// it holds.
+pub fn record_days(days: usize, w: &WimSource) -> Result<usize, StudyError> {
+    let (_, held) = w.calendar();
+    match days {
+        0 => Ok(held),
+        d if d <= held => Ok(d),
+        d => Err(StudyError::Scenario {
+            key: "screening.days".into(),
+            reason: format!(
+                "{d} days asked, but the record holds {held} calendar day(s) (leave the key out \
+                 or set 0 for all of them)"
+            ),
+        }),
     }
 }
 
@@ -272,9 +327,12 @@ pub fn run_day(
         .outputs
         .iter()
         .enumerate()
-        .filter_map(|(o, &(fraction, girder))| {
-            let p = ds.kept[ds.best[o]?].peaks[o];
-            Some(DailyRow {
+        .map(|(o, &(fraction, girder))| {
+            // A day on which no vehicle crossed the deck has a static maximum of 0.
+            let p = ds.best[o].map_or(Peak { value: 0.0, t: 0.0, vehicles: 0, gvw: 0.0 }, |b| {
+                ds.kept[b].peaks[o]
+            });
+            DailyRow {
                 day,
                 output: o,
                 fraction,
@@ -283,7 +341,7 @@ pub fn run_day(
                 t_s: p.t,
                 vehicles_on_deck: p.vehicles,
                 gvw_on_deck_kn: p.gvw / 1000.0,
-            })
+            }
         })
         .collect();
     let events = reruns(&ds);
@@ -330,16 +388,27 @@ pub fn run_day(
     })
 }
 
-/// The vehicles of event `ev` as the coupled solver takes them, in a window starting at
-/// `t0` (s of the day): each its fleet type with its gross-weight factor, its knots shifted to
-/// the window, at its lane's centre.
+/// The vehicles of event `ev` of day `day` as the coupled solver takes them, in a window
+/// starting at `t0` (s of the day): each its fleet type with its gross-weight factor, its knots
+/// shifted to the window, at its lane's centre; a record's vehicle with its recorded axles,
+/// speed, arrival and transverse position.
 pub fn event_vehicles(
     ctx: &StudyContext,
+    day: usize,
     ev: &ScreenEvent,
     t0: f64,
 ) -> Result<Vec<Box<dyn Vehicle>>, StudyError> {
+    let day_start = ctx.wim.as_ref().map_or(0.0, |w| w.day_start_s(day));
     let mut out: Vec<Box<dyn Vehicle>> = Vec::with_capacity(ev.vehicles.len());
     for v in &ev.vehicles {
+        if let (Some(i), Some(w)) = (v.own, &ctx.wim) {
+            // A record's vehicle: rebuilt as the windows path builds it, at its recorded speed
+            // from its recorded time (`day_start` is the day's midnight on the record's clock).
+            let wv = w.vehicle(i, day_start + t0);
+            let y = ctx.lanes[wv.lane] + wv.lateral_offset_m.unwrap_or(0.0);
+            out.push(Box::new(wv.build()?.with_lateral(LateralPath::in_lane(wv.lane, y))));
+            continue;
+        }
         let ty = ctx.types[v.class];
         let t: Vec<f64> = v.t.iter().map(|t| t - t0).collect();
         let tr = Trajectory::Monotone { t, x: v.x.clone() };
@@ -362,7 +431,7 @@ pub fn rerun_event(
     let sc = &ctx.scenario;
     let dt_ca = ctx.traffic.config.time_step;
     let t0 = ev.window_start(sc.simulation.approach_length, dt_ca);
-    let mut vehicles = event_vehicles(ctx, ev, t0)?;
+    let mut vehicles = event_vehicles(ctx, day, ev, t0)?;
     let end =
         last_exit(&vehicles, ctx.span(), ev.end - t0) + sc.simulation.tail_periods / ctx.f1_hz;
     let road: Box<dyn Road> = match ctx.generator(class) {
@@ -403,6 +472,15 @@ pub fn event_pass_toml(
     e: usize,
 ) -> Result<String, StudyError> {
     let sc = &ctx.scenario;
+    if ctx.wim.is_some() {
+        // A pass scenario names fleet types; a record's vehicles carry their own axles.
+        return Err(StudyError::Scenario {
+            key: "traffic.source".into(),
+            reason: "a re-run event of a weigh-in-motion record is not written as a pass \
+                     scenario (its vehicles are the record's, not fleet types)"
+                .into(),
+        });
+    }
     let ds = setup.screen(ctx, day)?;
     let events = reruns(&ds);
     let Some(&k) = events.get(e) else {
@@ -416,7 +494,7 @@ pub fn event_pass_toml(
     };
     let ev = &ds.kept[k];
     let t0 = ev.window_start(sc.simulation.approach_length, ctx.traffic.config.time_step);
-    let vehicles = event_vehicles(ctx, ev, t0)?;
+    let vehicles = event_vehicles(ctx, day, ev, t0)?;
     let end =
         last_exit(&vehicles, ctx.span(), ev.end - t0) + sc.simulation.tail_periods / ctx.f1_hz;
     let steps = (end / sc.simulation.dt).ceil();

@@ -23,6 +23,7 @@ use rand::rngs::ChaCha8Rng;
 pub use lines::StaticLines;
 
 use crate::SimError;
+use crate::Vehicle;
 use crate::fleet::GvwVariation;
 use crate::interface::monotone;
 use crate::traffic::{RoadStream, Traffic};
@@ -44,6 +45,60 @@ impl ScreenType {
     pub fn gvw(&self) -> f64 {
         self.wheels.iter().map(|w| w.2).sum()
     }
+
+    /// The wheels of a built vehicle as the coupled solver loads the deck with them (offset
+    /// behind the front axle, lateral offset, static load), `front_overhang` m ahead of its
+    /// front axle.
+    pub fn of_vehicle(v: &dyn Vehicle, front_overhang: f64) -> Self {
+        ScreenType {
+            wheels: (0..v.n_contacts())
+                .map(|j| (v.contact_offset(j), v.contact_lateral(j), v.static_load(j)))
+                .collect(),
+            rear: v.rear_offset(),
+            front_overhang,
+        }
+    }
+}
+
+/// A vehicle as a feed hands it to the screening at one update.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FeedVehicle {
+    /// Identity, increasing with entry into the feed.
+    pub id: u64,
+    /// Traffic class (its [`ScreenType`] in the screener) for a vehicle without wheels of its
+    /// own; 0 otherwise.
+    pub class: usize,
+    /// Its own wheels: the index returned by [`Screener::add_own`] (a record's vehicle).
+    pub own: Option<usize>,
+    /// Lane (0 = slow lane).
+    pub lane: usize,
+    /// m: front-axle position (bridge coordinates).
+    pub x: f64,
+}
+
+/// Where a screened day's vehicles come from, one update at a time: the cellular automaton
+/// ([`screen_day`]) or a weigh-in-motion record's day
+/// ([`crate::traffic::wim::WimSource::day_feed`]).
+pub trait VehicleFeed {
+    /// Advance one update.
+    fn step(&mut self);
+    /// The vehicles in the feed after the last update, by increasing id (they leave from
+    /// anywhere, enter at the end), from before they reach the approach until their last axle
+    /// has left the deck.
+    fn vehicles(&self) -> &[FeedVehicle];
+    /// s: time between updates.
+    fn time_step(&self) -> f64;
+    /// Updates before the day starts.
+    fn warmup_steps(&self) -> u64;
+    /// m: most a vehicle moves in one update.
+    fn max_travel(&self) -> f64;
+    /// Vehicles waiting to enter (a queue at the automaton's entry).
+    fn queued(&self) -> usize {
+        0
+    }
+    /// The error when the deck is still never clear an hour after the day's end (`None`: the
+    /// feed ends by itself and is followed to the end).
+    fn jammed(&self) -> Option<SimError>;
 }
 
 /// What to screen and how.
@@ -77,8 +132,11 @@ pub struct EventVehicle {
     pub class: usize,
     /// Lane on the deck (0 = slow lane).
     pub lane: usize,
-    /// Gross weight as a multiple of its type's nominal one.
+    /// Gross weight as a multiple of its type's nominal one (1 for a record's vehicle).
     pub gvw_factor: f64,
+    /// For a vehicle with wheels of its own (a weigh-in-motion record's), their index
+    /// ([`FeedVehicle::own`]: the vehicle's index in the record's source); `class` is then 0.
+    pub own: Option<usize>,
     /// s from the start of the day: knots of its front-axle trajectory, one per update, from
     /// before it reached the approach to after it left the deck.
     pub t: Vec<f64>,
@@ -167,6 +225,7 @@ pub struct DayScreen {
 struct Tracked {
     id: u64,
     class: usize,
+    own: Option<usize>,
     f: f64,
     /// Front-axle positions at the last four updates (k−3 … k), and how many are known.
     xs: [f64; 4],
@@ -195,6 +254,7 @@ fn event_vehicle(t: &Tracked) -> EventVehicle {
         class: t.class,
         lane: t.deck_lane.unwrap_or(t.lane),
         gvw_factor: t.f,
+        own: t.own,
         t: t.t.clone(),
         x: t.x.clone(),
     }
@@ -289,16 +349,51 @@ impl Bests {
     }
 }
 
+/// A vehicle's wheels on the deck's tracks: what the evaluation and its bound need.
+struct Shape {
+    /// Per wheel: distance behind the front axle (m) and nominal static load (N).
+    wheels: Vec<(f64, f64)>,
+    /// The track of each wheel.
+    tracks: Vec<usize>,
+    /// Per output: the bound of the nominal vehicle (every wheel at its line's largest value).
+    bound: Vec<f64>,
+    /// m: front axle to the last axle.
+    rear: f64,
+    /// N: nominal gross weight.
+    gvw: f64,
+}
+
+impl Shape {
+    fn new(lines: &mut StaticLines, deck: &dyn crate::Deck, ty: &ScreenType, yc: f64) -> Self {
+        let tracks: Vec<usize> = ty.wheels.iter().map(|w| lines.track(deck, yc + w.1)).collect();
+        let mut bound = vec![0.0; lines.outputs()];
+        for (w, &t) in ty.wheels.iter().zip(&tracks) {
+            for (bo, m) in bound.iter_mut().zip(lines.max(t)) {
+                *bo += w.2 * m;
+            }
+        }
+        Shape {
+            wheels: ty.wheels.iter().map(|w| (w.0, w.2)).collect(),
+            tracks,
+            bound,
+            rear: ty.rear,
+            gvw: ty.gvw(),
+        }
+    }
+}
+
 /// The deck's static lines and each traffic class's wheel tracks and bounds, built once and
-/// shared by every screened day.
+/// shared by every screened day; and the wheels of vehicles that bring their own (a record's).
 pub struct Screener {
     lines: StaticLines,
     span: f64,
     types: Vec<ScreenType>,
-    /// `[class][lane]`: the track of each wheel.
-    wheel_tracks: Vec<Vec<Vec<usize>>>,
-    /// `[class][lane]`: per output, the bound of the class's nominal vehicle in that lane.
-    bounds: Vec<Vec<Vec<f64>>>,
+    /// `[class][lane]`: the class's nominal vehicle in each lane.
+    shapes: Vec<Vec<Shape>>,
+    /// Vehicles with wheels of their own ([`Screener::add_own`]).
+    own: Vec<Shape>,
+    /// m: the longest front-to-last-axle distance of any type or own vehicle.
+    max_rear: f64,
 }
 
 impl Screener {
@@ -311,33 +406,32 @@ impl Screener {
         lanes: &[f64],
     ) -> Self {
         let mut lines = StaticLines::new(deck, fractions);
-        let no = lines.outputs();
-        let mut wheel_tracks = Vec::with_capacity(types.len());
-        let mut bounds = Vec::with_capacity(types.len());
-        for ty in &types {
-            let mut per_lane = Vec::with_capacity(lanes.len());
-            let mut per_lane_bound = Vec::with_capacity(lanes.len());
-            for &yc in lanes {
-                let tr: Vec<usize> =
-                    ty.wheels.iter().map(|w| lines.track(deck, yc + w.1)).collect();
-                let mut b = vec![0.0; no];
-                for (w, &t) in ty.wheels.iter().zip(&tr) {
-                    for (bo, m) in b.iter_mut().zip(lines.max(t)) {
-                        *bo += w.2 * m;
-                    }
-                }
-                per_lane.push(tr);
-                per_lane_bound.push(b);
-            }
-            wheel_tracks.push(per_lane);
-            bounds.push(per_lane_bound);
-        }
-        Self { lines, span: deck.length(), types, wheel_tracks, bounds }
+        let shapes = types
+            .iter()
+            .map(|ty| lanes.iter().map(|&yc| Shape::new(&mut lines, deck, ty, yc)).collect())
+            .collect();
+        let max_rear = types.iter().map(|t| t.rear).fold(0.0, f64::max);
+        Self { lines, span: deck.length(), types, shapes, own: Vec::new(), max_rear }
+    }
+
+    /// Register a vehicle with wheels of its own, `ty`, its centre line at `y` m across
+    /// `deck` (the deck the screener was built on): its index for [`FeedVehicle::own`].
+    /// Lateral positions share a track when equal, so a record whose transverse positions are
+    /// written to a few decimals builds few tracks.
+    pub fn add_own(&mut self, deck: &dyn crate::Deck, ty: &ScreenType, y: f64) -> usize {
+        self.max_rear = self.max_rear.max(ty.rear);
+        self.own.push(Shape::new(&mut self.lines, deck, ty, y));
+        self.own.len() - 1
     }
 
     /// Number of outputs (as the coupled solver orders them for the same fractions).
     pub fn outputs(&self) -> usize {
         self.lines.outputs()
+    }
+
+    /// Lanes the class types are placed in.
+    fn lanes(&self) -> usize {
+        self.shapes.first().map_or(0, Vec::len)
     }
 
     /// Add to `bound` (outputs `live`) the bound of a vehicle of `class` in `lane` whose front
@@ -353,9 +447,20 @@ impl Screener {
         live: &[usize],
         bound: &mut [f64],
     ) {
-        let ty = &self.types[class];
-        for (w, &track) in ty.wheels.iter().zip(&self.wheel_tracks[class][lane]) {
-            self.lines.add_bound(track, x0 - w.0, x1 - w.0, factor * w.2, live, bound);
+        self.sweep_bound(&self.shapes[class][lane], x0, x1, factor, live, bound);
+    }
+
+    fn sweep_bound(
+        &self,
+        shape: &Shape,
+        x0: f64,
+        x1: f64,
+        factor: f64,
+        live: &[usize],
+        bound: &mut [f64],
+    ) {
+        for (w, &track) in shape.wheels.iter().zip(&shape.tracks) {
+            self.lines.add_bound(track, x0 - w.0, x1 - w.0, factor * w.1, live, bound);
         }
     }
 
@@ -370,16 +475,77 @@ impl Screener {
         live: &[usize],
         out: &mut [f64],
     ) {
-        let ty = &self.types[class];
+        self.add_shape(&self.shapes[class][lane], x_front, factor, live, out);
+    }
+
+    fn add_shape(&self, shape: &Shape, x_front: f64, factor: f64, live: &[usize], out: &mut [f64]) {
         let all = live.len() == out.len();
         debug_assert!(live.len() <= out.len());
-        for (w, &track) in ty.wheels.iter().zip(&self.wheel_tracks[class][lane]) {
+        for (w, &track) in shape.wheels.iter().zip(&shape.tracks) {
             if all {
-                self.lines.add(track, x_front - w.0, factor * w.2, out);
+                self.lines.add(track, x_front - w.0, factor * w.1, out);
             } else {
-                self.lines.add_some(track, x_front - w.0, factor * w.2, live, out);
+                self.lines.add_some(track, x_front - w.0, factor * w.1, live, out);
             }
         }
+    }
+
+    fn shape_of(&self, tr: &Tracked) -> &Shape {
+        match tr.own {
+            Some(i) => &self.own[i],
+            None => {
+                let lane = tr.deck_lane.unwrap_or(tr.lane).min(self.lanes() - 1);
+                &self.shapes[tr.class][lane]
+            }
+        }
+    }
+}
+
+/// The automaton's open road as a [`VehicleFeed`].
+struct AutomatonFeed<'a> {
+    road: RoadStream<'a>,
+    traffic: &'a Traffic,
+    /// m: per class, front bumper to front axle.
+    overhang: Vec<f64>,
+    buf: Vec<FeedVehicle>,
+}
+
+impl VehicleFeed for AutomatonFeed<'_> {
+    fn step(&mut self) {
+        self.road.step();
+        self.buf.clear();
+        for v in self.road.vehicles() {
+            self.buf.push(FeedVehicle {
+                id: v.id,
+                class: v.class,
+                own: None,
+                lane: v.lane,
+                x: self.road.front_x(v.front) - self.overhang[v.class],
+            });
+        }
+    }
+    fn vehicles(&self) -> &[FeedVehicle] {
+        &self.buf
+    }
+    fn time_step(&self) -> f64 {
+        self.traffic.config.time_step
+    }
+    fn warmup_steps(&self) -> u64 {
+        self.traffic.warmup_steps
+    }
+    fn max_travel(&self) -> f64 {
+        let c = &self.traffic.config;
+        *c.max_speed.iter().max().expect("validated") as f64 * c.cell_length
+    }
+    fn queued(&self) -> usize {
+        self.road.queued()
+    }
+    fn jammed(&self) -> Option<SimError> {
+        Some(SimError::invalid(
+            "traffic.flow",
+            "the deck was never clear in the hour after the day's end: the traffic is jammed on \
+             it (lower the flow)",
+        ))
     }
 }
 
@@ -393,28 +559,45 @@ pub fn screen_day<R: Rng + ?Sized>(
     rng: &mut R,
     fleet: &mut ChaCha8Rng,
 ) -> Result<DayScreen, SimError> {
-    let span = screener.span;
-    let types = &screener.types;
     let c = &traffic.config;
-    let dt = c.time_step;
-    if types.len() != traffic.classes.len() {
+    if screener.types.len() != traffic.classes.len() {
         return Err(SimError::invalid("traffic.class", "one screening type per class"));
     }
-    if screener.wheel_tracks.first().is_some_and(|l| l.len() < c.lanes) {
+    if screener.lanes() < c.lanes {
         return Err(SimError::invalid("bridge.lanes", "a centre per lane"));
     }
+    check_options(opts)?;
+    let road = RoadStream::new(traffic, screener.span, opts.approach, rng)?;
+    let overhang = screener.types.iter().map(|t| t.front_overhang).collect();
+    let mut feed = AutomatonFeed { road, traffic, overhang, buf: Vec::new() };
+    screen_feed(&mut feed, screener, opts, fleet)
+}
+
+fn check_options(opts: &ScreenOptions) -> Result<(), SimError> {
     if !(opts.dx.is_finite() && opts.dx > 0.0) {
         return Err(SimError::invalid("screening.dx", "must be positive"));
     }
-    let no = screener.outputs();
-    let bounds = &screener.bounds;
-    let vmax = *c.max_speed.iter().max().expect("validated") as f64 * c.cell_length;
-    let margin = 3.0 * vmax;
-    let max_rear = types.iter().map(|t| t.rear).fold(0.0, f64::max);
-    let zone = (-opts.approach - margin, span + max_rear + margin);
+    Ok(())
+}
 
-    let mut road = RoadStream::new(traffic, span, opts.approach, rng)?;
-    let warm = traffic.warmup_steps;
+/// Screen one day of the vehicles of `feed` with `screener` (the automaton's in
+/// [`screen_day`], a record's day from [`crate::traffic::wim::WimSource::day_feed`]). `fleet`
+/// draws the gross-weight factors of the vehicles without wheels of their own (one draw per
+/// vehicle, in order of entry, when `opts.gvw` is set); a vehicle with its own wheels keeps
+/// their loads.
+pub fn screen_feed<F: VehicleFeed + ?Sized>(
+    feed: &mut F,
+    screener: &Screener,
+    opts: &ScreenOptions,
+    fleet: &mut ChaCha8Rng,
+) -> Result<DayScreen, SimError> {
+    check_options(opts)?;
+    let span = screener.span;
+    let dt = feed.time_step();
+    let no = screener.outputs();
+    let margin = 3.0 * feed.max_travel();
+    let zone = (-opts.approach - margin, span + screener.max_rear + margin);
+    let warm = feed.warmup_steps();
     // A deck never clear for this long after the day's end: traffic jammed on it for good.
     let overrun = opts.day_length + 3600.0;
     let mut tracked: Vec<Tracked> = Vec::new();
@@ -441,34 +624,34 @@ pub fn screen_day<R: Rng + ?Sized>(
     let ts4 = [-3.0 * dt, -2.0 * dt, -dt, 0.0];
     let mut k: u64 = 0;
     loop {
-        road.step();
+        feed.step();
         k += 1;
-        max_queue = max_queue.max(road.queued());
-        // Follow the road's vehicles (both lists by increasing id).
-        // Follow the road's vehicles in place: both lists by increasing id; vehicles leave
+        max_queue = max_queue.max(feed.queued());
+        // Follow the feed's vehicles in place: both lists by increasing id; vehicles leave
         // from anywhere, enter at the end.
-        let vs = road.vehicles();
+        let vs = feed.vehicles();
         let (mut w, mut r) = (0, 0);
         let n_old = tracked.len();
         for v in vs {
             while r < n_old && tracked[r].id < v.id {
                 r += 1;
             }
-            let ty = &types[v.class];
-            let x = road.front_x(v.front) - ty.front_overhang;
+            let x = v.x;
             if r < n_old && tracked[r].id == v.id {
                 if w != r {
                     tracked.swap(w, r);
                 }
                 r += 1;
             } else {
+                // A vehicle with wheels of its own carries its own (recorded) loads.
                 let f = match &opts.gvw {
-                    Some(g) => g.draw(fleet),
-                    None => 1.0,
+                    Some(g) if v.own.is_none() => g.draw(fleet),
+                    _ => 1.0,
                 };
                 tracked.push(Tracked {
                     id: v.id,
                     class: v.class,
+                    own: v.own,
                     f,
                     xs: [x; 4],
                     known: 0,
@@ -485,7 +668,7 @@ pub fn screen_day<R: Rng + ?Sized>(
             tr.xs = [tr.xs[1], tr.xs[2], tr.xs[3], x];
             tr.known = (tr.known + 1).min(4);
             tr.lane = v.lane;
-            if x >= zone.0 && x - ty.rear <= zone.1 {
+            if x >= zone.0 && x - screener.shape_of(tr).rear <= zone.1 {
                 tr.deck_lane.get_or_insert(v.lane);
                 tr.t.push((k as f64 - warm as f64) * dt);
                 tr.x.push(x);
@@ -506,8 +689,8 @@ pub fn screen_day<R: Rng + ?Sized>(
         let ta = (k as f64 - 2.0 - warm as f64) * dt;
         on_deck.clear();
         for (i, tr) in tracked.iter().enumerate() {
-            let ty = &types[tr.class];
-            if tr.known >= 4 && tr.xs[2] > 0.0 && tr.xs[1] - ty.rear < span {
+            let rear = screener.shape_of(tr).rear;
+            if tr.known >= 4 && tr.xs[2] > 0.0 && tr.xs[1] - rear < span {
                 on_deck.push(i);
                 if tr.xs[1] <= 0.0 && ta >= 0.0 && ta < opts.day_length {
                     crossings += 1;
@@ -550,19 +733,17 @@ pub fn screen_day<R: Rng + ?Sized>(
             }
             // Forget the knots of vehicles that have left the zone.
             for tr in &mut tracked {
-                if tr.xs[3] - types[tr.class].rear > zone.1 && !tr.t.is_empty() {
+                if !tr.t.is_empty() && tr.xs[3] - screener.shape_of(tr).rear > zone.1 {
                     tr.t = Vec::new();
                     tr.x = Vec::new();
                 }
             }
             continue;
         }
-        if ta > overrun {
-            return Err(SimError::invalid(
-                "traffic.flow",
-                "the deck was never clear in the hour after the day's end: the traffic is \
-                 jammed on it (lower the flow)",
-            ));
+        if ta > overrun
+            && let Some(e) = feed.jammed()
+        {
+            return Err(e);
         }
         let starts = std::mem::replace(&mut prev_clear, false);
         // An event starts on a clear deck within the day (one under way when the day starts
@@ -588,8 +769,7 @@ pub fn screen_day<R: Rng + ?Sized>(
         ub.fill(0.0);
         for &i in &on_deck {
             let tr = &tracked[i];
-            let lane = tr.deck_lane.unwrap_or(tr.lane).min(c.lanes - 1);
-            for (u, b) in ub.iter_mut().zip(&bounds[tr.class][lane]) {
+            for (u, b) in ub.iter_mut().zip(&screener.shape_of(tr).bound) {
                 *u += tr.f * b;
             }
         }
@@ -626,8 +806,7 @@ pub fn screen_day<R: Rng + ?Sized>(
                     let tr = &tracked[i];
                     let x0 = monotone(&ts4, &tr.xs, tau0).0;
                     let x1 = monotone(&ts4, &tr.xs, tau1).0;
-                    let lane = tr.deck_lane.unwrap_or(tr.lane).min(c.lanes - 1);
-                    screener.add_sweep_bound(tr.class, lane, x0, x1, tr.f, &live, &mut sub);
+                    screener.sweep_bound(screener.shape_of(tr), x0, x1, tr.f, &live, &mut sub);
                 }
                 block_live = live.iter().any(|&o| sub[o] > ev.peaks[o].value && sub[o] > thr[o]);
                 if !block_live {
@@ -647,14 +826,13 @@ pub fn screen_day<R: Rng + ?Sized>(
             let (mut n_on, mut gvw_on) = (0, 0.0);
             for &i in &on_deck {
                 let tr = &tracked[i];
-                let ty = &types[tr.class];
+                let shape = screener.shape_of(tr);
                 let xf = monotone(&ts4, &tr.xs, tau).0;
-                if xf > 0.0 && xf - ty.rear < span {
+                if xf > 0.0 && xf - shape.rear < span {
                     n_on += 1;
-                    gvw_on += tr.f * ty.gvw();
+                    gvw_on += tr.f * shape.gvw;
                 }
-                let lane = tr.deck_lane.unwrap_or(tr.lane).min(c.lanes - 1);
-                screener.add_vehicle(tr.class, lane, xf, tr.f, &live, &mut out);
+                screener.add_shape(shape, xf, tr.f, &live, &mut out);
             }
             let t = ta + dt * s as f64 / m as f64;
             for &o in &live {

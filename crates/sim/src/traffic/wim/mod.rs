@@ -7,6 +7,7 @@
 //! - [`vehicles`]: the rule that turns a record into [`crate::vehicle::RigidBodyParams`] from the
 //!   fleet library, and the records it cannot represent;
 //! - [`windows`]: the record as the study's traffic: windows with a vehicle on the deck;
+//! - [`days`]: the record's calendar days as the screened study's days;
 //! - [`summary`]: counts per lane and axle count, GVW histogram, hourly flows.
 //!
 //! No I/O here: the caller reads the file and hands over its bytes and its name (for the
@@ -15,6 +16,7 @@
 pub mod calendar;
 pub mod castor;
 pub mod csv_form;
+pub mod days;
 pub mod summary;
 pub mod vehicles;
 pub mod windows;
@@ -23,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::SimError;
 
+pub use days::RecordDay;
 pub use summary::{WimSummary, summarise};
 pub use vehicles::{GROUP_SPACING_M, Unrepresentable, axle_groups, record_params};
 pub use windows::{WimSource, WimSourceOptions, WimWindow, WimWindowVehicle, WindowChoice};

@@ -68,18 +68,18 @@ pub struct WimSourceOptions {
 
 /// One represented vehicle of the record.
 #[derive(Clone, Debug, PartialEq)]
-struct SourceVehicle {
-    line: usize,
-    lane: usize,
-    arrival_s: f64,
-    speed: f64,
-    params: RigidBodyParams,
-    type_name: &'static str,
-    lateral_offset_m: Option<f64>,
+pub(super) struct SourceVehicle {
+    pub(super) line: usize,
+    pub(super) lane: usize,
+    pub(super) arrival_s: f64,
+    pub(super) speed: f64,
+    pub(super) params: RigidBodyParams,
+    pub(super) type_name: &'static str,
+    pub(super) lateral_offset_m: Option<f64>,
     /// Front axle at `-approach`.
-    t_in: f64,
+    pub(super) t_in: f64,
     /// Last axle past the deck's end.
-    t_out: f64,
+    pub(super) t_out: f64,
 }
 
 /// Counts of what the record holds, for the reports.
@@ -119,10 +119,17 @@ impl SourceCounts {
 /// The record, ready to hand out windows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WimSource {
-    vehicles: Vec<SourceVehicle>,
+    /// Represented vehicles by `t_in`.
+    pub(super) vehicles: Vec<SourceVehicle>,
     starts: Vec<f64>,
     duration: f64,
-    longest_zone_s: f64,
+    /// s: longest a vehicle spends from the approach until its last axle has left the deck.
+    pub(super) longest_zone_s: f64,
+    /// m/s: the fastest represented vehicle.
+    pub(super) max_speed: f64,
+    /// The record's first and last calendar days (all directions; see [`super::days`]).
+    pub(super) first_day: i64,
+    pub(super) last_day: i64,
     /// What the record holds.
     pub counts: SourceCounts,
 }
@@ -225,11 +232,18 @@ impl WimSource {
         counts.represented = vehicles.len();
         vehicles.sort_by(|a, b| a.t_in.total_cmp(&b.t_in));
         let longest_zone_s = vehicles.iter().map(|v| v.t_out - v.t_in).fold(0.0, f64::max);
+        let max_speed = vehicles.iter().map(|v| v.speed).fold(0.0, f64::max);
+        // `finish` sorted the records by time and refuses an empty record.
+        let first_day = set.records.first().map_or(0, WimRecord::day);
+        let last_day = set.records.last().map_or(0, WimRecord::day);
         let mut src = WimSource {
             vehicles,
             starts: Vec::new(),
             duration: o.duration,
             longest_zone_s,
+            max_speed,
+            first_day,
+            last_day,
             counts,
         };
         let candidates = src.candidates(o.window_start);
