@@ -18,8 +18,9 @@ pub struct ScreenedInput<'a> {
     pub scenario: &'a Scenario,
     /// The fits and ratios.
     pub fits: &'a ScreenedFits,
-    /// `events.csv` as written.
-    pub events_csv: &'a str,
+    /// Per class, each re-run event's (static effect in m, DAF) at [`report_location`], its
+    /// governing member ([`governing_events`] of each day's rows, gathered as the days stream).
+    pub event_pairs: &'a BTreeMap<String, Vec<(f64, f64)>>,
     /// Vehicles that crossed the deck over all days.
     pub crossings: u64,
     /// Events over all days.
@@ -27,6 +28,20 @@ pub struct ScreenedInput<'a> {
     /// Events re-run (per class).
     pub reruns: usize,
 }
+
+/// The location the report's event figure is drawn at: the output location nearest midspan.
+pub fn report_location(sc: &Scenario) -> f64 {
+    sc.output
+        .locations
+        .iter()
+        .copied()
+        .min_by(|a, b| (a - 0.5).abs().total_cmp(&(b - 0.5).abs()))
+        .unwrap_or(0.5)
+}
+
+/// The most events per class drawn in Fig. S1 (the heaviest): a study of many years re-runs
+/// millions, which no figure shows; its statistics use them all.
+pub const MAX_PLOTTED: usize = 5000;
 
 /// Per (class, day, event) at one location: the governing member's row (largest static).
 pub fn governing_events(rows: &[EventRow], fraction: f64) -> BTreeMap<String, Vec<(f64, f64)>> {
@@ -105,12 +120,7 @@ pub fn render(input: &ScreenedInput) -> Rendered {
 fn blocks(input: &ScreenedInput) -> Vec<Block> {
     let sc = input.scenario;
     let f = input.fits;
-    let fr = &sc.output.locations;
-    let mid = fr
-        .iter()
-        .copied()
-        .min_by(|a, b| (a - 0.5).abs().total_cmp(&(b - 0.5).abs()))
-        .unwrap_or(0.5);
+    let mid = report_location(sc);
     let mut b = Vec::new();
     b.push(Block::Heading("Characteristic dynamic effects — screened study report".into()));
     let years = f.days as f64 / f.days_per_year;
@@ -162,28 +172,38 @@ fn blocks(input: &ScreenedInput) -> Vec<Block> {
         ]);
     }
     b.push(Block::Table(t));
-    let skipped: Vec<String> = f
-        .fits
-        .iter()
-        .filter_map(|x| match &x.outcome {
-            daf_study::fits::FitOutcome::Skipped { reason } => Some(format!(
-                "{} {} {} {}: {reason}",
+    // Skips of many fits share one reason up to their numbers: name every fit, and give each
+    // kind of reason once, with the first fit that has it.
+    let mut skipped: Vec<String> = Vec::new();
+    let mut kinds: Vec<(String, String)> = Vec::new();
+    for x in &f.fits {
+        if let daf_study::fits::FitOutcome::Skipped { reason } = &x.outcome {
+            let name = format!(
+                "{} {} {} {}",
                 x.effect,
                 x.class.as_deref().unwrap_or("-"),
                 fraction_label(x.fraction),
                 x.target
-            )),
-            _ => None,
-        })
-        .collect();
-    if !skipped.is_empty() {
-        b.push(Block::Text(format!("Fits skipped: {}.", skipped.join("; "))));
+            );
+            let kind: String =
+                reason.chars().filter(|c| !c.is_ascii_digit() && *c != '.').collect();
+            if !kinds.iter().any(|(k, _)| *k == kind) {
+                kinds.push((kind, format!("{name}: {reason}")));
+            }
+            skipped.push(name);
+        }
     }
-    let rows: Vec<EventRow> = csv::Reader::from_reader(input.events_csv.as_bytes())
-        .deserialize()
-        .filter_map(Result::ok)
-        .collect();
-    let gov = governing_events(&rows, mid);
+    if !skipped.is_empty() {
+        let examples: Vec<&str> = kinds.iter().map(|(_, e)| e.as_str()).collect();
+        b.push(Block::Text(format!(
+            "Fits skipped ({} of {}): {}. Why, for the first of each kind: {}.",
+            skipped.len(),
+            f.fits.len(),
+            skipped.join(", "),
+            examples.join("; ")
+        )));
+    }
+    let gov = input.event_pairs;
     let mut chart = Chart::new()
         .title(format!(
             "DAF of the re-run events against their static effect, {}",
@@ -192,12 +212,20 @@ fn blocks(input: &ScreenedInput) -> Vec<Block> {
         .x_label("static effect s_max (mm)")
         .y_label("DAF = d_max / s_max");
     let mut trend = Vec::new();
+    let mut capped = false;
     for (i, (c, pts)) in gov.iter().enumerate() {
-        let x: Vec<f64> = pts.iter().map(|p| p.0 * 1e3).collect();
-        let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
+        let mut shown: Vec<(f64, f64)> = pts.clone();
+        if shown.len() > MAX_PLOTTED {
+            shown.sort_by(|a, b| b.0.total_cmp(&a.0));
+            shown.truncate(MAX_PLOTTED);
+            capped = true;
+        }
+        let x: Vec<f64> = shown.iter().map(|p| p.0 * 1e3).collect();
+        let y: Vec<f64> = shown.iter().map(|p| p.1).collect();
         chart.push(
             Series::scatter(&x, &y).color(PALETTE[i % PALETTE.len()]).label(format!("class {c}")),
         );
+        let y: Vec<f64> = pts.iter().map(|p| p.1).collect();
         let rho = spearman(pts);
         let word = if rho < -0.1 {
             "falls"
@@ -219,10 +247,15 @@ fn blocks(input: &ScreenedInput) -> Vec<Block> {
     }
     b.push(Block::Figure { caption: "Fig. S1".into(), svg: chart.to_svg() });
     b.push(Block::Text(format!(
-        "Fig. S1: each point is a re-run event at {} (its governing member). The known finding \
+        "Fig. S1: each point is a re-run event at {} (its governing member){}. The known finding \
          (OBrien, Caprani and co-workers) is that the DAF falls as the static effect grows: \
          heavy events are less amplified. Here: {}.",
         fraction_label(mid),
+        if capped {
+            format!(", the {MAX_PLOTTED} heaviest of each class (the statistics use every event)")
+        } else {
+            String::new()
+        },
         trend.join("; ")
     )));
     if let Some((_, p)) = paper::TABLE4.iter().find(|(f, _)| (*f - mid).abs() < 1e-9) {
