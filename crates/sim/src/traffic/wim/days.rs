@@ -137,3 +137,69 @@ impl VehicleFeed for RecordDay<'_> {
         None
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::traffic::WindowStart;
+    use crate::traffic::wim::{ReadOptions, WimFormat, WimSourceOptions, parse};
+
+    fn source(csv: &str) -> WimSource {
+        let set = parse(
+            csv.as_bytes(),
+            WimFormat::Csv,
+            &ReadOptions { origin: "test.csv".into(), skip_bad: 0 },
+        )
+        .unwrap();
+        let o = WimSourceOptions {
+            direction: 1,
+            lanes: 2,
+            span: 30.0,
+            approach: 25.0,
+            duration: 12.0,
+            window_start: WindowStart::Empty,
+            min_vehicles: 1,
+            centre_transverse_m: 1.8,
+        };
+        WimSource::new(&set, &o).unwrap()
+    }
+
+    #[test]
+    fn a_day_feeds_its_vehicles_on_their_recorded_lines() {
+        // Unix days 1 (at 10 s) and 3 (at 100.5 s), day 2 empty; a vehicle of direction 2 on
+        // day 4 extends the calendar: study days 0 … 3 are Unix days 1 … 4.
+        let src = source(
+            "time_s,direction,lane,speed_m_s,axle_loads_kn,axle_spacings_m\n\
+             86410,1,2,20,60;100,4\n\
+             259300.5,1,1,25,60;100,4\n\
+             345700,2,1,25,60;100,4\n",
+        );
+        assert_eq!(src.calendar(), (1, 4));
+        assert_eq!(src.len(), 2);
+        assert_eq!(src.day_start_s(2), 3.0 * DAY_S);
+        let e = src.day_feed(4, 1.0).err().unwrap().to_string();
+        assert!(e.contains("screening.days"), "{e}");
+        // Study day 2: the second vehicle, its front axle at the left support
+        // 100.5 s after midnight, seen at every update from before the approach to after the
+        // deck at x = v (t − t_arrival).
+        let mut f = src.day_feed(2, 1.0).unwrap();
+        let warm = f.warmup_steps() as f64;
+        let mut seen = Vec::new();
+        for _ in 0..(warm as usize + 200) {
+            f.step();
+            let t = (f.k as f64 - warm) * f.time_step();
+            for v in f.vehicles() {
+                assert_eq!((v.id, v.own, v.lane), (1, Some(1), 0));
+                assert!((v.x - 25.0 * (t - 100.5)).abs() < 1e-9, "{t} {}", v.x);
+                seen.push(v.x);
+            }
+        }
+        assert!(seen.first().unwrap() < &-25.0 && seen.last().unwrap() - 4.0 > 30.0, "{seen:?}");
+        // Study day 1 (empty): no vehicle in the whole day.
+        let mut f = src.day_feed(1, 1.0).unwrap();
+        for _ in 0..(f.warmup_steps() + 86_400) {
+            f.step();
+            assert!(f.vehicles().is_empty());
+        }
+    }
+}
