@@ -230,7 +230,10 @@ impl Scenario {
         let mut sc: Scenario = toml::from_str(text).map_err(|e| toml_error(text, &e))?;
         // With a record, a screened study takes all its calendar days unless `screening.days`
         // is given: 0 says so until the study context reads the record and counts them.
-        if sc.traffic.source == daf_sim::traffic::TrafficSource::Wim {
+        // (A study of windows keeps the default: its resolved scenario, and hash, are unchanged.)
+        if sc.traffic.source == daf_sim::traffic::TrafficSource::Wim
+            && sc.study.method == StudyMethod::Screened
+        {
             let given = text
                 .parse::<toml::Table>()
                 .ok()

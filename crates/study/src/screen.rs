@@ -32,8 +32,8 @@ use daf_sim::traffic::wim::{self, WimSource};
 #[serde(default, deny_unknown_fields)]
 pub struct ScreeningSection {
     /// Days of traffic screened. With `traffic.source = "wim"`: the record's first `days`
-    /// calendar days, `0` (the default when a scenario file with a record leaves the key out)
-    /// for all of them; the study context resolves it to the count.
+    /// calendar days, `0` (the default when the file of a screened study of a record leaves the
+    /// key out) for all of them; the study context resolves it to the count.
     pub days: usize,
     /// Largest events kept per day for each location and fit target, and re-run dynamically.
     pub top_per_day: usize,
