@@ -232,7 +232,7 @@ impl Scenario {
         // With a record, a screened study takes all its calendar days unless `screening.days`
         // is given: 0 says so until the study context reads the record and counts them.
         // (A study of windows keeps the default: its resolved scenario, and hash, are unchanged.)
-        if sc.traffic.source == daf_sim::traffic::TrafficSource::Wim
+        if sc.traffic.source == crate::traffic_config::TrafficSource::Wim
             && sc.study.method == StudyMethod::Screened
         {
             let given = text
@@ -304,7 +304,8 @@ impl Scenario {
                 ));
             }
         }
-        self.screening.validate(self.traffic.source == daf_sim::traffic::TrafficSource::Wim)?;
+        self.screening
+            .validate(self.traffic.source == crate::traffic_config::TrafficSource::Wim)?;
         if self.study.method == StudyMethod::Screened
             && self.traffic.boundary == daf_sim::traffic::Boundary::Ring
         {
