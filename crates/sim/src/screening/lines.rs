@@ -143,15 +143,9 @@ impl StaticLines {
     /// Off the span nothing is added.
     #[inline]
     pub fn add(&self, track: usize, x: f64, load: f64, out: &mut [f64]) {
-        if !(x > 0.0 && x < self.span) {
-            return;
-        }
-        let e = self.element(x);
-        let (x0, h) = self.elements[e];
+        let Some((s, c)) = self.cubic_at(track, x) else { return };
         let no = self.outputs;
-        let s = 3.0 * ((x - x0) / h).clamp(0.0, 1.0);
         let (s1, s2) = (s - 1.0, s - 2.0);
-        let c = &self.tracks[track].coef[e * 4 * no..(e + 1) * 4 * no];
         let (a0, rest) = c.split_at(no);
         let (a1, rest) = rest.split_at(no);
         let (a2, a3) = rest.split_at(no);
@@ -188,19 +182,27 @@ impl StaticLines {
     /// [`StaticLines::add`] for the outputs `outputs` alone.
     #[inline]
     pub fn add_some(&self, track: usize, x: f64, load: f64, outputs: &[usize], out: &mut [f64]) {
+        let Some((s, c)) = self.cubic_at(track, x) else { return };
+        let no = self.outputs;
+        let (s1, s2) = (s - 1.0, s - 2.0);
+        for &k in outputs {
+            let (a0, a1, a2, a3) = (c[k], c[no + k], c[2 * no + k], c[3 * no + k]);
+            out[k] += load * (a0 + s * (a1 + s1 * (a2 + s2 * a3)));
+        }
+    }
+
+    /// Where `x` falls on `track`: the Newton coordinate `s ∈ [0, 3]` in its element and the
+    /// element's coefficients (`a0…a3`, each a run of `outputs`); `None` off the span.
+    #[inline]
+    fn cubic_at(&self, track: usize, x: f64) -> Option<(f64, &[f64])> {
         if !(x > 0.0 && x < self.span) {
-            return;
+            return None;
         }
         let e = self.element(x);
         let (x0, h) = self.elements[e];
         let no = self.outputs;
         let s = 3.0 * ((x - x0) / h).clamp(0.0, 1.0);
-        let (s1, s2) = (s - 1.0, s - 2.0);
-        let c = &self.tracks[track].coef[e * 4 * no..(e + 1) * 4 * no];
-        for &k in outputs {
-            let (a0, a1, a2, a3) = (c[k], c[no + k], c[2 * no + k], c[3 * no + k]);
-            out[k] += load * (a0 + s * (a1 + s1 * (a2 + s2 * a3)));
-        }
+        Some((s, &self.tracks[track].coef[e * 4 * no..(e + 1) * 4 * no]))
     }
 
     /// The element holding `x` (by bisection on the starts).
