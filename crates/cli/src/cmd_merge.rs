@@ -155,7 +155,7 @@ pub fn run(a: Args) -> Result<()> {
     manifest.samples_sha256 = daf_study::manifest::sha256_hex(csv.as_bytes());
     manifest.merged_from =
         shards.iter().map(|s| format!("{} ({})", s.name, s.manifest.shard)).collect();
-    fit_and_report(&ctx, rows, &a.out, &pool, &progress, &mut manifest)?;
+    fit_and_report(&ctx, rows, Vec::new(), &a.out, &pool, &progress, &mut manifest)?;
     manifest.timings.total_s = total.elapsed().as_secs_f64();
     write_atomic(&a.out.join("manifest.json"), manifest.to_json().as_bytes())?;
     progress.stage(&format!("wrote {}", a.out.display()));

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use daf_study::Scenario;
-use daf_study::analysis::analyse;
+use daf_study::analysis::analyse_with;
 use daf_study::checkpoint;
 use daf_study::manifest::{Manifest, Timings, sha256_hex};
 use daf_study::physics::StudyContext;
@@ -237,7 +237,7 @@ fn finish(
     );
     manifest.samples_sha256 = sha256_hex(csv.as_bytes());
     if shard.is_whole() {
-        fit_and_report(ctx, set.rows, out, pool, &progress, &mut manifest)?;
+        fit_and_report(ctx, set.rows, set.examples, out, pool, &progress, &mut manifest)?;
     } else {
         progress.stage(&format!("shard {shard} done; fits and report come from `daf merge`"));
     }
@@ -308,17 +308,21 @@ pub fn clear_outputs(dir: &Path) -> Result<()> {
 }
 
 /// "Fit and report from samples" — shared by `daf run` and `daf merge`: fits, `fits.json`,
-/// `report.html`, `report.md`, and the statistics and report timings in `manifest`.
+/// `report.html`, `report.md`, and the statistics and report timings in `manifest`. The
+/// report's example samples come from `examples` where they are there (kept by the sample
+/// stage), else they are re-simulated.
+#[allow(clippy::too_many_arguments)]
 pub fn fit_and_report(
     ctx: &StudyContext,
     rows: Vec<SampleRow>,
+    examples: Vec<daf_study::physics::SampleHistory>,
     out: &Path,
     pool: &rayon::ThreadPool,
     progress: &Progress,
     manifest: &mut Manifest,
 ) -> Result<()> {
     progress.stage("fits");
-    let analysis = pool.install(|| analyse(ctx, rows))?;
+    let analysis = pool.install(|| analyse_with(ctx, rows, examples))?;
     manifest.timings.statistics_s = analysis.statistics_s;
     write_atomic(&out.join("fits.json"), daf_study::fits::fits_json(&analysis.fits).as_bytes())?;
     let skipped = analysis.fits.iter().filter(|f| f.fitted().is_none()).count();

@@ -126,15 +126,28 @@ pub fn ess_basic(chains: &[Vec<f64>]) -> f64 {
     (total / tau).min(total * total.log10())
 }
 
-/// Pooled ranks (average ranks for ties) mapped to normal scores `Φ⁻¹((r − 3/8)/(S + 1/4))`.
-fn rank_normalize(chains: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    let mut all: Vec<(f64, usize, usize)> = Vec::new();
+/// A draw in pooled order: its value, chain and index in the chain.
+type Ranked = (f64, u32, u32);
+
+/// Every draw of `chains`, sorted by value (`total_cmp`).
+fn sorted_draws(chains: &[Vec<f64>]) -> Vec<Ranked> {
+    let mut all: Vec<Ranked> = Vec::with_capacity(chains.iter().map(Vec::len).sum());
     for (c, ch) in chains.iter().enumerate() {
         for (i, &v) in ch.iter().enumerate() {
-            all.push((v, c, i));
+            all.push((v, c as u32, i as u32));
         }
     }
     all.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    all
+}
+
+/// Pooled ranks (average ranks for ties) mapped to normal scores `Φ⁻¹((r − 3/8)/(S + 1/4))`.
+fn rank_normalize(chains: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    normal_scores(chains, &sorted_draws(chains))
+}
+
+/// [`rank_normalize`] given the draws of `chains` in sorted order (ties in any order).
+fn normal_scores(chains: &[Vec<f64>], all: &[Ranked]) -> Vec<Vec<f64>> {
     let s = all.len() as f64;
     let mut out: Vec<Vec<f64>> = chains.iter().map(|c| vec![0.0; c.len()]).collect();
     let mut i = 0;
@@ -146,24 +159,65 @@ fn rank_normalize(chains: &[Vec<f64>]) -> Vec<Vec<f64>> {
         let r = (i + j) as f64 / 2.0 + 1.0;
         let z = normal_quantile_approx((r - 0.375) / (s + 0.25));
         for k in i..=j {
-            out[all[k].1][all[k].2] = z;
+            out[all[k].1 as usize][all[k].2 as usize] = z;
         }
         i = j + 1;
     }
     out
 }
 
+/// The folded draws `|v − med|` in sorted order, from the draws sorted by value: those below
+/// the median, walked down, and those above it, walked up, are each already in order, so one
+/// merge replaces a sort. `None` unless every value is finite (NaN has no place in the walk).
+fn folded_sorted(all: &[Ranked], med: f64) -> Option<Vec<Ranked>> {
+    if !med.is_finite() || all.iter().any(|a| !a.0.is_finite()) {
+        return None;
+    }
+    let p = all.partition_point(|a| a.0 < med);
+    let fold = |a: &Ranked| ((a.0 - med).abs(), a.1, a.2);
+    let mut out = Vec::with_capacity(all.len());
+    let (mut lo, mut hi) = (p, p);
+    while lo > 0 || hi < all.len() {
+        let take_low = match (lo > 0, hi < all.len()) {
+            (true, true) => fold(&all[lo - 1]).0 <= fold(&all[hi]).0,
+            (low, _) => low,
+        };
+        if take_low {
+            lo -= 1;
+            out.push(fold(&all[lo]));
+        } else {
+            out.push(fold(&all[hi]));
+            hi += 1;
+        }
+    }
+    Some(out)
+}
+
 /// All diagnostics of one quantity from its chains (equal lengths, ≥ 8 draws each).
 pub fn diagnose(chains: &[&[f64]]) -> Diagnostics {
     let sp = split(chains);
-    let bulk = rank_normalize(&sp);
-    let mut pooled: Vec<f64> = chains.iter().flat_map(|c| c.iter().cloned()).collect();
-    pooled.sort_unstable_by(f64::total_cmp);
+    let all = sorted_draws(&sp);
+    let bulk = normal_scores(&sp, &all);
+    // With even chains the split chains hold every draw, so their sorted draws are the pooled
+    // ones in order; an odd chain's dropped middle draw needs the pooled set sorted anew.
+    let even = chains.iter().all(|c| c.len() % 2 == 0);
+    let pooled: Vec<f64> = if even {
+        all.iter().map(|a| a.0).collect()
+    } else {
+        let mut p: Vec<f64> = chains.iter().flat_map(|c| c.iter().cloned()).collect();
+        p.sort_unstable_by(f64::total_cmp);
+        p
+    };
     let q = |p: f64| crate::threshold::quantile_sorted(&pooled, p);
     let med = q(0.5);
-    let folded: Vec<Vec<f64>> =
-        sp.iter().map(|c| c.iter().map(|v| (v - med).abs()).collect()).collect();
-    let folded = rank_normalize(&folded);
+    let folded = match folded_sorted(&all, med) {
+        Some(f) => normal_scores(&sp, &f),
+        None => {
+            let f: Vec<Vec<f64>> =
+                sp.iter().map(|c| c.iter().map(|v| (v - med).abs()).collect()).collect();
+            rank_normalize(&f)
+        }
+    };
     let rhat = rhat_basic(&bulk).max(rhat_basic(&folded));
     let ess_bulk = ess_basic(&bulk);
     let (q05, q95) = (q(0.05), q(0.95));
@@ -194,6 +248,52 @@ mod tests {
                 x + shift
             })
             .collect()
+    }
+
+    /// The diagnostics as first written: three sorts (bulk ranks, pooled draws, folded ranks).
+    fn diagnose_by_sorting(chains: &[&[f64]]) -> Diagnostics {
+        let sp = split(chains);
+        let bulk = rank_normalize(&sp);
+        let mut pooled: Vec<f64> = chains.iter().flat_map(|c| c.iter().cloned()).collect();
+        pooled.sort_unstable_by(f64::total_cmp);
+        let q = |p: f64| crate::threshold::quantile_sorted(&pooled, p);
+        let med = q(0.5);
+        let folded: Vec<Vec<f64>> =
+            sp.iter().map(|c| c.iter().map(|v| (v - med).abs()).collect()).collect();
+        let folded = rank_normalize(&folded);
+        let rhat = rhat_basic(&bulk).max(rhat_basic(&folded));
+        let ess_bulk = ess_basic(&bulk);
+        let (q05, q95) = (q(0.05), q(0.95));
+        let ind = |q: f64| -> Vec<Vec<f64>> {
+            sp.iter().map(|c| c.iter().map(|&v| if v <= q { 1.0 } else { 0.0 }).collect()).collect()
+        };
+        let ess_tail = ess_basic(&ind(q05)).min(ess_basic(&ind(q95)));
+        let sd = var(&pooled).sqrt();
+        let ess_mean = ess_basic(&sp);
+        Diagnostics { rhat, ess_bulk, ess_tail, mcse_mean: sd / ess_mean.sqrt() }
+    }
+
+    #[test]
+    fn one_sort_gives_the_diagnostics_of_three() {
+        // Continuous draws, draws with many ties (rounded, symmetric about the median), odd
+        // chains and a shifted chain: bit for bit the three-sort computation.
+        let round = |v: Vec<f64>| v.into_iter().map(|x| (x * 2.0).round() / 2.0).collect();
+        let sets: Vec<Vec<Vec<f64>>> = vec![
+            (0..4).map(|c| ar1(0.7, 2_000, 30 + c, 0.0)).collect(),
+            (0..4).map(|c| round(ar1(0.3, 1_000, 40 + c, 0.0))).collect(),
+            (0..3).map(|c| ar1(0.5, 999, 50 + c, 0.0)).collect(),
+            (0..4).map(|c| ar1(0.5, 500, 60 + c, if c == 2 { 1.5 } else { 0.0 })).collect(),
+        ];
+        for (k, chains) in sets.iter().enumerate() {
+            let refs: Vec<&[f64]> = chains.iter().map(|c| c.as_slice()).collect();
+            let (a, b) = (diagnose(&refs), diagnose_by_sorting(&refs));
+            for (x, y) in [(a.rhat, b.rhat), (a.ess_bulk, b.ess_bulk), (a.ess_tail, b.ess_tail)]
+                .into_iter()
+                .chain([(a.mcse_mean, b.mcse_mean)])
+            {
+                assert_eq!(x.to_bits(), y.to_bits(), "set {k}: {a:?} against {b:?}");
+            }
+        }
     }
 
     #[test]

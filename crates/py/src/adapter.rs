@@ -676,7 +676,7 @@ pub fn run(a: &RunArgs) -> Result<Study> {
             }
         }
     };
-    let set = daf_study::runner::run_samples(&ctx, Shard::WHOLE, &tick)
+    let mut set = daf_study::runner::run_samples(&ctx, Shard::WHOLE, &tick)
         .map_err(|e| study_error(None, e))?;
     let csv = daf_study::samples::to_csv(&set.rows);
     let mut manifest = daf_study::manifest::Manifest::new(
@@ -691,8 +691,12 @@ pub fn run(a: &RunArgs) -> Result<Study> {
     if a.progress {
         eprintln!("daf: fits");
     }
-    let analysis =
-        daf_study::analysis::analyse(&ctx, set.rows.clone()).map_err(|e| study_error(None, e))?;
+    let analysis = daf_study::analysis::analyse_with(
+        &ctx,
+        set.rows.clone(),
+        std::mem::take(&mut set.examples),
+    )
+    .map_err(|e| study_error(None, e))?;
     manifest.timings.statistics_s = analysis.statistics_s;
     manifest.fitted = true;
     let fits_json = daf_study::fits::fits_json(&analysis.fits);

@@ -204,6 +204,10 @@ struct Contacts {
     inf_y: Vec<f64>,
     /// Work array of [`fill_influence`], `4 × probes`.
     inf_work: Vec<f64>,
+    /// Per load at the recorded step: its cubic's coordinate `s = 3ξ`, or NaN for a load read
+    /// directly, whose shapes are `rec_shapes` in load order.
+    rec_s: Vec<f64>,
+    rec_shapes: Vec<crate::deck::ShapeEval>,
     h: Vec<f64>,
     hs: Vec<f64>,
     r: Vec<f64>,
@@ -384,6 +388,8 @@ impl<'b> CoupledSolver<'b> {
         c.inf_elem.resize(n, usize::MAX);
         c.inf_work.clear();
         c.inf_work.resize(4 * np, 0.0);
+        c.rec_s.reserve(n);
+        c.rec_shapes.reserve(n);
         for buf in [&mut c.y, &mut c.inf_y] {
             buf.clear();
             buf.resize(n, 0.0);
@@ -645,53 +651,62 @@ impl<'b> CoupledSolver<'b> {
         let correct = self.stepper.needs_static_correction();
         let np = self.probes.len();
         // D_sta from the static loads; the modal output's correction from the applied ones:
-        // each load's interpolation of the probes' influence vectors (Maxwell–Betti).
-        self.probe_sta.fill(0.0);
-        self.probe_applied.fill(0.0);
+        // each load's interpolation of the probes' influence vectors (Maxwell–Betti). First
+        // each load's cubic (refitted on entering an element) and coordinate, then the sums
+        // in blocks of probes held in registers over all loads: the same additions in the same
+        // order as a load-by-load sweep, without its stores and reloads of every sum.
+        self.c.rec_s.clear();
+        self.c.rec_shapes.clear();
         for m in 0..self.c.load_idx.len() {
             let j = self.c.load_idx[m];
             let (e, x0, h) = self.bridge.element_at(self.c.x[j]);
             let c = &mut self.c;
-            let (wt, p) = (c.weight[j], c.p[m]);
             if c.inf_elem[j] != e {
                 fill_influence(self.bridge, &self.il, np, c, j, e, x0, h);
             } else if c.inf_y[j] != c.y[j] {
                 // Moving across within the element (a lane change): read the influence
                 // directly rather than refit the cubic at every step of the move.
-                let sh = self.bridge.shape_at(c.x[j], c.y[j]);
-                for a in 0..sh.len {
-                    let row = &self.il[sh.dofs[a] * np..(sh.dofs[a] + 1) * np];
-                    let n = sh.n[a];
-                    for k in 0..np {
-                        let g = n * row[k];
-                        self.probe_sta[k] += wt * g;
-                        self.probe_applied[k] += p * g;
-                    }
-                }
+                c.rec_s.push(f64::NAN);
+                c.rec_shapes.push(self.bridge.shape_at(c.x[j], c.y[j]));
                 continue;
             }
             // Newton form of the cubic in s = 3ξ: a0 + s (a1 + (s − 1)(a2 + (s − 2) a3)).
-            let s = 3.0 * (c.x[j].clamp(x0, x0 + h) - x0) / h;
-            let (s1, s2) = (s - 1.0, s - 2.0);
-            let base = j * 4 * np;
-            let (a0, rest) = c.inf[base..base + 4 * np].split_at(np);
-            let (a1, rest) = rest.split_at(np);
-            let (a2, a3) = rest.split_at(np);
-            for k in 0..np {
-                let g = a0[k] + s * (a1[k] + s1 * (a2[k] + s2 * a3[k]));
-                self.probe_sta[k] += wt * g;
-                self.probe_applied[k] += p * g;
-            }
+            c.rec_s.push(3.0 * (c.x[j].clamp(x0, x0 + h) - x0) / h);
+        }
+        let mut k0 = 0;
+        while k0 + PROBE_BLOCK <= np {
+            static_block::<PROBE_BLOCK>(
+                &self.c,
+                &self.il,
+                np,
+                k0,
+                &mut self.probe_sta,
+                &mut self.probe_applied,
+            );
+            k0 += PROBE_BLOCK;
+        }
+        while k0 < np {
+            static_block::<1>(
+                &self.c,
+                &self.il,
+                np,
+                k0,
+                &mut self.probe_sta,
+                &mut self.probe_applied,
+            );
+            k0 += 1;
         }
         if correct && self.stepper.output_coefficients(&mut self.modal_coef) {
             // Mode by mode over every probe at once: independent multiply-adds, where a dot
             // product per probe would be one long chain of dependent additions.
-            self.probe_dyn.copy_from_slice(&self.probe_applied);
-            for (i, &r) in self.modal_coef.iter().enumerate() {
-                let row = &self.probe_modes[i * np..(i + 1) * np];
-                for (d, p) in self.probe_dyn.iter_mut().zip(row) {
-                    *d += r * p;
-                }
+            let mut k0 = 0;
+            while k0 + PROBE_BLOCK <= np {
+                modal_block::<PROBE_BLOCK>(self, np, k0);
+                k0 += PROBE_BLOCK;
+            }
+            while k0 < np {
+                modal_block::<1>(self, np, k0);
+                k0 += 1;
             }
         } else {
             for k in 0..np {
@@ -717,6 +732,69 @@ impl<'b> CoupledSolver<'b> {
         }
         recorder.record(t, &self.dyn_buf, &self.sta_buf);
     }
+}
+
+/// Probes summed together in [`CoupledSolver::record`].
+const PROBE_BLOCK: usize = 8;
+
+/// Probes `k0 .. k0 + B` of the static and applied sums over the step's loads (see
+/// [`CoupledSolver::record`]): `Σ_m w_m g_m` and `Σ_m p_m g_m`, `g_m` load `m`'s influence.
+#[inline(always)]
+fn static_block<const B: usize>(
+    c: &Contacts,
+    il: &[f64],
+    np: usize,
+    k0: usize,
+    sta: &mut [f64],
+    applied: &mut [f64],
+) {
+    let (mut st, mut ap) = ([0.0; B], [0.0; B]);
+    let mut direct = 0;
+    for (m, &j) in c.load_idx.iter().enumerate() {
+        let (wt, p) = (c.weight[j], c.p[m]);
+        let s = c.rec_s[m];
+        if s.is_nan() {
+            let sh = &c.rec_shapes[direct];
+            direct += 1;
+            for a in 0..sh.len {
+                let n = sh.n[a];
+                let row: &[f64; B] = il[sh.dofs[a] * np + k0..][..B].try_into().expect("B");
+                for b in 0..B {
+                    let g = n * row[b];
+                    st[b] += wt * g;
+                    ap[b] += p * g;
+                }
+            }
+            continue;
+        }
+        let (s1, s2) = (s - 1.0, s - 2.0);
+        let base = j * 4 * np + k0;
+        let a0: &[f64; B] = c.inf[base..][..B].try_into().expect("B");
+        let a1: &[f64; B] = c.inf[base + np..][..B].try_into().expect("B");
+        let a2: &[f64; B] = c.inf[base + 2 * np..][..B].try_into().expect("B");
+        let a3: &[f64; B] = c.inf[base + 3 * np..][..B].try_into().expect("B");
+        for b in 0..B {
+            let g = a0[b] + s * (a1[b] + s1 * (a2[b] + s2 * a3[b]));
+            st[b] += wt * g;
+            ap[b] += p * g;
+        }
+    }
+    sta[k0..k0 + B].copy_from_slice(&st);
+    applied[k0..k0 + B].copy_from_slice(&ap);
+}
+
+/// Probes `k0 .. k0 + B` of the mode-acceleration output: the applied loads' static part plus
+/// every kept mode's correction, summed mode by mode in registers.
+#[inline(always)]
+fn modal_block<const B: usize>(sv: &mut CoupledSolver<'_>, np: usize, k0: usize) {
+    let mut d: [f64; B] = sv.probe_applied[k0..k0 + B].try_into().expect("B");
+    for (i, &r) in sv.modal_coef.iter().enumerate() {
+        let row: &[f64; B] = sv.probe_modes[i * np + k0..][..B].try_into().expect("B");
+        for b in 0..B {
+            d[b] += r * row[b];
+        }
+    }
+    sv.probe_dyn[k0..k0 + B].copy_from_slice(&d);
 }
 
 /// Contact `j`'s cubic of every probe's influence over element `e` (start `x0`, length `h`) at

@@ -468,14 +468,32 @@ impl ProfileGenerator {
         let mut mix = Vec::new();
         if spec.tracks == TrackModel::Coherent {
             mix.reserve(bins.len() * nt * nt);
+            // The coherence depends on a pair's separation alone, and lanes repeat the same
+            // few separations: each distinct one is evaluated once per harmonic (the Bessel
+            // function is most of the generator's set-up).
+            let mut seps: Vec<f64> = Vec::new();
+            let mut pair_sep = vec![0; nt * nt];
+            for i in 0..nt {
+                for j in 0..nt {
+                    let b = (spec.layout.lateral(i) - spec.layout.lateral(j)).abs();
+                    pair_sep[i * nt + j] = match seps.iter().position(|&s| s == b) {
+                        Some(q) => q,
+                        None => {
+                            seps.push(b);
+                            seps.len() - 1
+                        }
+                    };
+                }
+            }
+            let mut gamma = vec![0.0; seps.len()];
             let mut c = vec![0.0; nt * nt];
             for &k in &bins {
                 let nk = k as f64 * dn;
-                for i in 0..nt {
-                    for j in 0..nt {
-                        let b = spec.layout.lateral(i) - spec.layout.lateral(j);
-                        c[i * nt + j] = isotropic_coherence(nk, b);
-                    }
+                for (g, &b) in gamma.iter_mut().zip(&seps) {
+                    *g = isotropic_coherence(nk, b);
+                }
+                for (cij, &q) in c.iter_mut().zip(&pair_sep) {
+                    *cij = gamma[q];
                 }
                 daf_num::cholesky_psd(&mut c, nt);
                 mix.extend_from_slice(&c);

@@ -157,12 +157,22 @@ pub fn totals(ctx: &StudyContext, rows: &[SampleRow]) -> Vec<ClassTotals> {
 
 /// Fit and summarise `rows` (all samples of the study), and re-simulate the example samples.
 pub fn analyse(ctx: &StudyContext, rows: Vec<SampleRow>) -> Result<Analysis, StudyError> {
+    analyse_with(ctx, rows, Vec::new())
+}
+
+/// [`analyse`] given the example histories already at hand (those the sample stage kept,
+/// [`crate::runner::SampleSet::examples`]): only the missing ones are re-simulated.
+pub fn analyse_with(
+    ctx: &StudyContext,
+    rows: Vec<SampleRow>,
+    kept: Vec<SampleHistory>,
+) -> Result<Analysis, StudyError> {
     let sc = &ctx.scenario;
     let t0 = Instant::now();
     let fits = fit_all(sc, &rows)?;
     let statistics_s = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
-    let examples = example_histories(ctx)?;
+    let examples = example_histories_with(ctx, kept)?;
     let examples_s = t1.elapsed().as_secs_f64();
     let (axles, source) = csa_axles(ctx);
     let mut codes = design_codes(ctx.span(), ctx.f1_hz, axles, sc.is_paper_case());
@@ -220,10 +230,35 @@ pub fn csa_axles(ctx: &StudyContext) -> (usize, String) {
 /// The ΔD histories of the first `study.examples` samples of each class, re-simulated from their
 /// seeds (identical to the runs that produced their rows).
 pub fn example_histories(ctx: &StudyContext) -> Result<Vec<SampleHistory>, StudyError> {
+    example_histories_with(ctx, Vec::new())
+}
+
+/// [`example_histories`], taking those in `kept` as they are (the same histories: a sample is
+/// a pure function of its seeds) and re-simulating the others.
+pub fn example_histories_with(
+    ctx: &StudyContext,
+    mut kept: Vec<SampleHistory>,
+) -> Result<Vec<SampleHistory>, StudyError> {
     use rayon::prelude::*;
     let st = &ctx.scenario.study;
     let n = st.examples.min(st.samples);
     let jobs: Vec<(String, usize)> =
         st.classes.iter().flat_map(|c| (0..n).map(move |i| (c.clone(), i))).collect();
-    jobs.par_iter().map(|(c, i)| run_sample_with_history(ctx, c, *i).map(|(_, h)| h)).collect()
+    let missing: Vec<&(String, usize)> = jobs
+        .iter()
+        .filter(|(c, i)| !kept.iter().any(|h| &h.class == c && h.sample == *i))
+        .collect();
+    let fresh: Vec<SampleHistory> = missing
+        .par_iter()
+        .map(|(c, i)| run_sample_with_history(ctx, c, *i).map(|(_, h)| h))
+        .collect::<Result<_, _>>()?;
+    kept.extend(fresh);
+    // In the order the report expects: class by class, then by sample.
+    let order = |h: &SampleHistory| {
+        (st.classes.iter().position(|c| *c == h.class).unwrap_or(usize::MAX), h.sample)
+    };
+    kept.retain(|h| order(h).0 != usize::MAX && h.sample < n);
+    kept.sort_by_key(order);
+    kept.dedup_by_key(|h| order(h));
+    Ok(kept)
 }

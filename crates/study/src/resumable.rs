@@ -11,8 +11,8 @@ use rayon::prelude::*;
 
 use crate::StudyError;
 use crate::checkpoint::{Header, Unit, Writer};
-use crate::physics::{StudyContext, run_sample};
-use crate::runner::{SampleSet, SampleTimings, jobs};
+use crate::physics::{SampleHistory, StudyContext};
+use crate::runner::{SampleSet, SampleTimings, jobs, run_sample_keeping_example};
 use crate::samples::{HEADER, SampleRow, from_csv, rows_of, sort_rows, to_csv};
 use crate::shard::Shard;
 
@@ -56,10 +56,10 @@ pub fn run_samples_journaled(
     let span = ctx.span();
     let (old, new): (Vec<_>, Vec<_>) =
         jobs(ctx, shard).into_iter().partition(|(c, i)| done.contains_key(&unit_id(c, *i)));
-    let fresh: Vec<(Vec<SampleRow>, SampleTimings)> = new
+    let fresh: Vec<(Vec<SampleRow>, SampleTimings, Option<SampleHistory>)> = new
         .par_iter()
         .map(|(c, i)| {
-            let r = run_sample(ctx, c, *i)?;
+            let (r, h) = run_sample_keeping_example(ctx, c, *i)?;
             let rows = rows_of(&r, span);
             let t = SampleTimings {
                 traffic_cpu_s: r.traffic_s,
@@ -70,7 +70,7 @@ pub fn run_samples_journaled(
             };
             journal.record(&Unit { id: unit_id(c, *i), text: body(&rows), meta: meta(&t) })?;
             on_done();
-            Ok((rows, t))
+            Ok((rows, t, h))
         })
         .collect::<Result<_, StudyError>>()?;
     let mut timings = SampleTimings::default();
@@ -89,13 +89,15 @@ pub fn run_samples_journaled(
         add(&mut timings, &from_meta(&u.meta));
         rows.extend(back);
     }
-    for (r, t) in fresh {
+    let mut examples = Vec::new();
+    for (r, t, h) in fresh {
         add(&mut timings, &t);
         rows.extend(r);
+        examples.extend(h);
     }
     sort_rows(&mut rows, &ctx.scenario.study.classes);
     timings.wall_s = t0.elapsed().as_secs_f64();
-    Ok(SampleSet { rows, indices: shard.indices(ctx.scenario.study.samples), timings })
+    Ok(SampleSet { rows, indices: shard.indices(ctx.scenario.study.samples), timings, examples })
 }
 
 /// The rows' text without the header line.

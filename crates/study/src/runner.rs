@@ -9,7 +9,9 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::StudyError;
-use crate::physics::{StudyContext, run_sample};
+use crate::physics::{
+    SampleHistory, SampleResult, StudyContext, run_sample, run_sample_with_history,
+};
 use crate::samples::{SampleRow, rows_of, sort_rows};
 use crate::shard::Shard;
 
@@ -37,6 +39,24 @@ pub struct SampleSet {
     pub indices: Vec<usize>,
     /// Timings.
     pub timings: SampleTimings,
+    /// The ΔD histories of the report's example samples run in this set (the first
+    /// `study.examples` of each class), kept as they ran so the report need not re-simulate
+    /// them; those of samples resumed from a checkpoint are not here.
+    pub examples: Vec<SampleHistory>,
+}
+
+/// Run sample `index` of `class`, keeping its ΔD history when it is one of the report's
+/// example samples (the first `study.examples` of its class): the same result either way.
+pub fn run_sample_keeping_example(
+    ctx: &StudyContext,
+    class: &str,
+    index: usize,
+) -> Result<(SampleResult, Option<SampleHistory>), StudyError> {
+    if index < ctx.scenario.study.examples {
+        run_sample_with_history(ctx, class, index).map(|(r, h)| (r, Some(h)))
+    } else {
+        run_sample(ctx, class, index).map(|r| (r, None))
+    }
 }
 
 /// The (class, index) pairs a shard runs, class-major.
@@ -57,11 +77,13 @@ pub fn run_samples(
     let results: Vec<_> = work
         .par_iter()
         .map(|(c, i)| {
-            let r = run_sample(ctx, c, *i);
+            let r = run_sample_keeping_example(ctx, c, *i);
             on_done();
             r
         })
         .collect::<Result<_, _>>()?;
+    let (results, examples): (Vec<SampleResult>, Vec<Option<SampleHistory>>) =
+        results.into_iter().unzip();
     let mut timings = SampleTimings { samples: results.len(), ..Default::default() };
     let span = ctx.span();
     let mut rows = Vec::with_capacity(results.len() * ctx.scenario.output.locations.len());
@@ -73,5 +95,10 @@ pub fn run_samples(
     }
     sort_rows(&mut rows, &ctx.scenario.study.classes);
     timings.wall_s = t0.elapsed().as_secs_f64();
-    Ok(SampleSet { rows, indices: shard.indices(ctx.scenario.study.samples), timings })
+    Ok(SampleSet {
+        rows,
+        indices: shard.indices(ctx.scenario.study.samples),
+        timings,
+        examples: examples.into_iter().flatten().collect(),
+    })
 }

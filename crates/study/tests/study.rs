@@ -425,3 +425,28 @@ fn wim_csa_axles_come_from_the_record() {
     assert_eq!(n, 2);
     assert!(why.contains("WIM record, 33.3 %"), "{why}");
 }
+
+#[test]
+fn example_histories_kept_by_the_sample_stage_are_the_re_simulated_ones() {
+    // The report's example samples are taken from the sample stage where it ran them; a
+    // shard holding none of them leaves them to be re-simulated. Both ways give the same
+    // histories, class by class.
+    let mut sc = small(3);
+    sc.study.examples = 2;
+    let ctx = StudyContext::new(sc).unwrap();
+    let set = pool(2).install(|| run_samples(&ctx, Shard::WHOLE, &|| {})).unwrap();
+    assert_eq!(set.examples.len(), 2 * ctx.scenario.study.classes.len());
+    let again = daf_study::analysis::example_histories(&ctx).unwrap();
+    let kept = daf_study::analysis::example_histories_with(&ctx, set.examples.clone()).unwrap();
+    assert_eq!(kept, again);
+    assert_eq!((kept[0].class.as_str(), kept[0].sample), ("A", 0));
+    assert_eq!((kept[1].class.as_str(), kept[1].sample), ("A", 1));
+    assert!(kept.iter().all(|h| !h.t_s.is_empty()));
+    // A shard of the second sample alone keeps one example per class; the rest are re-run.
+    let shard = Shard { k: 2, n: 3 };
+    let part = pool(1).install(|| run_samples(&ctx, shard, &|| {})).unwrap();
+    assert!(part.examples.iter().all(|h| h.sample == 1));
+    assert_eq!(part.examples.len(), ctx.scenario.study.classes.len());
+    let filled = daf_study::analysis::example_histories_with(&ctx, part.examples).unwrap();
+    assert_eq!(filled, again);
+}
