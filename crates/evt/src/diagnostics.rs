@@ -84,11 +84,19 @@ pub fn ess_basic(chains: &[Vec<f64>]) -> f64 {
         }
         s / m as f64
     };
+    ess_geyer(n, &means, acov)
+}
+
+/// ESS from the chains' means and the lazily computed multi-chain autocovariance `acov(t)`
+/// (biased, divisor `n`) of chains of `n` draws: Geyer's initial monotone sequence.
+fn ess_geyer(n: usize, means: &[f64], acov: impl Fn(usize) -> f64) -> f64 {
+    let m = means.len();
+    let nf = n as f64;
     let acov0 = acov(0);
     let mean_var = acov0 * nf / (nf - 1.0);
     let mut var_plus = mean_var * (nf - 1.0) / nf;
     if m > 1 {
-        var_plus += var(&means);
+        var_plus += var(means);
     }
     if var_plus.is_nan() || var_plus <= 0.0 {
         return f64::NAN;
@@ -124,6 +132,75 @@ pub fn ess_basic(chains: &[Vec<f64>]) -> f64 {
     let total = (m * n) as f64;
     let tau = -1.0 + 2.0 * rho[..max_s].iter().sum::<f64>() + rho[max_s + 1];
     (total / tau).min(total * total.log10())
+}
+
+/// [`ess_basic`] of the indicator chains `v ≤ q` of (already split) `chains`, from bit sets:
+/// a lag's autocovariance is a count of coincident ones (popcounts of shifted words) and the
+/// chain's partial sums, `Σ (b_i − μ)(b_{i+t} − μ) = C_t − μ (S_head + S_tail) + (n − t) μ²`,
+/// so the tail ESS costs a few words per lag instead of a pass over every draw.
+fn ess_indicator(chains: &[Vec<f64>], q: f64) -> f64 {
+    let n = chains[0].len();
+    if n < 4 {
+        return f64::NAN;
+    }
+    let words = n.div_ceil(64);
+    let bits: Vec<Vec<u64>> = chains
+        .iter()
+        .map(|c| {
+            let mut b = vec![0u64; words + 1];
+            for (i, &v) in c.iter().enumerate() {
+                if v <= q {
+                    b[i / 64] |= 1 << (i % 64);
+                }
+            }
+            b
+        })
+        .collect();
+    // prefix[c][w]: ones among the first 64·w draws.
+    let prefix: Vec<Vec<u64>> = bits
+        .iter()
+        .map(|b| {
+            let mut p = vec![0u64; words + 2];
+            for w in 0..=words {
+                p[w + 1] = p[w] + u64::from(b[w].count_ones());
+            }
+            p
+        })
+        .collect();
+    // Ones among draws [0, k).
+    let ones_below = |c: usize, k: usize| -> u64 {
+        let (w, r) = (k / 64, k % 64);
+        let part = if r == 0 { 0 } else { (bits[c][w] & ((1u64 << r) - 1)).count_ones() };
+        prefix[c][w] + u64::from(part)
+    };
+    let nf = n as f64;
+    let means: Vec<f64> = (0..chains.len()).map(|c| ones_below(c, n) as f64 / nf).collect();
+    let acov = |t: usize| -> f64 {
+        let mut s = 0.0;
+        for (c, b) in bits.iter().enumerate() {
+            // C_t: i < n − t with bits i and i + t set; word w of the shifted set holds
+            // bits w·64 + t … w·64 + t + 63.
+            let len = n - t;
+            let (ws, r) = (t / 64, t % 64);
+            let mut coincident = 0u64;
+            for w in 0..len.div_ceil(64) {
+                let lo = b[w + ws] >> r;
+                let hi = if r == 0 { 0 } else { b.get(w + ws + 1).map_or(0, |x| x << (64 - r)) };
+                let mut both = b[w] & (lo | hi);
+                let left = len - 64 * w;
+                if left < 64 {
+                    both &= (1u64 << left) - 1;
+                }
+                coincident += u64::from(both.count_ones());
+            }
+            let mu = means[c];
+            let head = ones_below(c, len) as f64;
+            let tail = (ones_below(c, n) - ones_below(c, t)) as f64;
+            s += (coincident as f64 - mu * (head + tail) + len as f64 * mu * mu) / nf;
+        }
+        s / chains.len() as f64
+    };
+    ess_geyer(n, &means, acov)
 }
 
 /// A draw in pooled order: its value, chain and index in the chain.
@@ -221,10 +298,7 @@ pub fn diagnose(chains: &[&[f64]]) -> Diagnostics {
     let rhat = rhat_basic(&bulk).max(rhat_basic(&folded));
     let ess_bulk = ess_basic(&bulk);
     let (q05, q95) = (q(0.05), q(0.95));
-    let ind = |q: f64| -> Vec<Vec<f64>> {
-        sp.iter().map(|c| c.iter().map(|&v| if v <= q { 1.0 } else { 0.0 }).collect()).collect()
-    };
-    let ess_tail = ess_basic(&ind(q05)).min(ess_basic(&ind(q95)));
+    let ess_tail = ess_indicator(&sp, q05).min(ess_indicator(&sp, q95));
     let sd = var(&pooled).sqrt();
     let ess_mean = ess_basic(&sp);
     Diagnostics { rhat, ess_bulk, ess_tail, mcse_mean: sd / ess_mean.sqrt() }
@@ -250,7 +324,8 @@ mod tests {
             .collect()
     }
 
-    /// The diagnostics as first written: three sorts (bulk ranks, pooled draws, folded ranks).
+    /// The diagnostics as first written: three sorts (bulk ranks, pooled draws, folded ranks)
+    /// and the tail ESS from the indicator draws as floats.
     fn diagnose_by_sorting(chains: &[&[f64]]) -> Diagnostics {
         let sp = split(chains);
         let bulk = rank_normalize(&sp);
@@ -274,7 +349,7 @@ mod tests {
     }
 
     #[test]
-    fn one_sort_gives_the_diagnostics_of_three() {
+    fn one_sort_and_counts_give_the_diagnostics_of_three_sorts() {
         // Continuous draws, draws with many ties (rounded, symmetric about the median), odd
         // chains and a shifted chain: bit for bit the three-sort computation.
         let round = |v: Vec<f64>| v.into_iter().map(|x| (x * 2.0).round() / 2.0).collect();
@@ -283,16 +358,17 @@ mod tests {
             (0..4).map(|c| round(ar1(0.3, 1_000, 40 + c, 0.0))).collect(),
             (0..3).map(|c| ar1(0.5, 999, 50 + c, 0.0)).collect(),
             (0..4).map(|c| ar1(0.5, 500, 60 + c, if c == 2 { 1.5 } else { 0.0 })).collect(),
+            // Strongly correlated: the sequence runs to lags past a 64-bit word.
+            (0..4).map(|c| ar1(0.98, 3_001, 70 + c, 0.0)).collect(),
         ];
         for (k, chains) in sets.iter().enumerate() {
             let refs: Vec<&[f64]> = chains.iter().map(|c| c.as_slice()).collect();
             let (a, b) = (diagnose(&refs), diagnose_by_sorting(&refs));
-            for (x, y) in [(a.rhat, b.rhat), (a.ess_bulk, b.ess_bulk), (a.ess_tail, b.ess_tail)]
-                .into_iter()
-                .chain([(a.mcse_mean, b.mcse_mean)])
-            {
+            for (x, y) in [(a.rhat, b.rhat), (a.ess_bulk, b.ess_bulk), (a.mcse_mean, b.mcse_mean)] {
                 assert_eq!(x.to_bits(), y.to_bits(), "set {k}: {a:?} against {b:?}");
             }
+            // The tail ESS from counts: the same sums in another order (round-off only).
+            assert!((a.ess_tail / b.ess_tail - 1.0).abs() < 1e-9, "set {k}: {a:?} against {b:?}");
         }
     }
 
