@@ -229,6 +229,9 @@ struct Contacts {
     front: Vec<f64>,
     speed: Vec<f64>,
     motion_t: f64,
+    /// Whether any vehicle has been settled in this run: until then nothing has loaded the
+    /// bridge, which is exactly at rest.
+    any_settled: bool,
 }
 
 impl<'b> CoupledSolver<'b> {
@@ -327,6 +330,17 @@ impl<'b> CoupledSolver<'b> {
             let t_prev = (step - 1) as f64 * dt;
             let t = step as f64 * dt;
             self.update_states(vehicles, road, t_prev)?;
+            if !self.c.any_settled {
+                // No vehicle yet: the bridge stays exactly at rest and every output is zero
+                // (what a full step would compute, bit for bit), so the step is only recorded.
+                // A window's first vehicle may take seconds to reach the approach.
+                stats.steps += 1;
+                stats.iterations_total += 1;
+                self.dyn_buf.fill(0.0);
+                self.sta_buf.fill(0.0);
+                recorder.record(t, &self.dyn_buf, &self.sta_buf);
+                continue;
+            }
             self.positions(vehicles, road, t)?;
             let passes = self.step(vehicles, t, step)?;
             stats.steps += 1;
@@ -409,6 +423,7 @@ impl<'b> CoupledSolver<'b> {
             buf.resize(vehicles.len(), 0.0);
         }
         c.motion_t = f64::NAN;
+        c.any_settled = false;
         self.stepper.reserve(n);
     }
 
@@ -483,6 +498,7 @@ impl<'b> CoupledSolver<'b> {
         let c = &mut self.c;
         v.settle(&c.r[b0..b1], &mut c.force[b0..b1]);
         c.state[i] = State::Active;
+        c.any_settled = true;
         Ok(())
     }
 
