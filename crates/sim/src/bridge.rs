@@ -7,6 +7,7 @@
 
 use crate::SimError;
 use crate::deck::{Deck, LinearSolve};
+use crate::error::{DeckParam, Param, SolverParam};
 use crate::linalg::{BandedCholesky, SymBanded, generalized_eigen};
 
 /// Longest span accepted, m: beyond it the values are a unit slip, and the stiffness of a
@@ -62,35 +63,35 @@ impl BridgeConfig {
     }
 
     fn validate(&self) -> Result<(), SimError> {
-        positive("bridge.span", self.span)?;
+        positive(DeckParam::Span, self.span)?;
         if self.span > MAX_SPAN {
             return Err(SimError::invalid(
-                "bridge.span",
+                DeckParam::Span,
                 format!("{} m is longer than any bridge (at most {MAX_SPAN} m)", self.span),
             ));
         }
-        positive("bridge.youngs_modulus", self.youngs_modulus)?;
-        positive("bridge.inertia", self.inertia)?;
-        positive("bridge.mass_per_length", self.mass_per_length)?;
+        positive(DeckParam::YoungsModulus, self.youngs_modulus)?;
+        positive(DeckParam::Inertia, self.inertia)?;
+        positive(DeckParam::MassPerLength, self.mass_per_length)?;
         if self.elements == 0 || self.elements > MAX_ELEMENTS {
             return Err(SimError::invalid(
-                "bridge.elements",
+                DeckParam::Elements,
                 format!("must be between 1 and {MAX_ELEMENTS} (got {})", self.elements),
             ));
         }
         if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
             return Err(SimError::invalid(
-                "bridge.damping_ratio",
+                DeckParam::DampingRatio,
                 format!("must be in [0, 1) (got {})", self.damping_ratio),
             ));
         }
         let h = self.span / self.elements as f64;
         let mut last = 0.0;
         for (k, &s) in self.supports.iter().enumerate() {
-            let key = format!("bridge.supports[{k}]");
+            let key = Param::Support(k);
             if !(s.is_finite() && s > last && s < self.span) {
                 return Err(SimError::invalid(
-                    key,
+                    key.clone(),
                     format!("must increase strictly inside (0, span = {}) (got {s})", self.span),
                 ));
             }
@@ -107,7 +108,7 @@ impl BridgeConfig {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<(), SimError> {
+fn positive(key: DeckParam, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -193,12 +194,13 @@ impl Bridge {
             }
         }
         let k_factor = k.cholesky().map_err(|_| {
-            SimError::invalid("bridge", "stiffness matrix is singular (check the supports)")
+            SimError::invalid(DeckParam::Deck, "stiffness matrix is singular (check the supports)")
         })?;
-        let m_factor =
-            m.cholesky().map_err(|_| SimError::invalid("bridge", "mass matrix is singular"))?;
+        let m_factor = m
+            .cholesky()
+            .map_err(|_| SimError::invalid(DeckParam::Deck, "mass matrix is singular"))?;
         let eig = generalized_eigen(&k.to_dense(), &m.to_dense())
-            .map_err(|e| SimError::invalid("bridge", e))?;
+            .map_err(|e| SimError::invalid(DeckParam::Deck, e))?;
         let omega: Vec<f64> = eig.values.iter().map(|l| l.max(0.0).sqrt()).collect();
         let freq_hz = omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
         let (a0, a1) = if n_free >= 2 {
@@ -389,7 +391,7 @@ impl Deck for Bridge {
     fn effective(&self, c_k: f64, c_m: f64) -> Result<Box<dyn LinearSolve>, SimError> {
         let k_hat = SymBanded::combine(c_k, &self.k, c_m, &self.m);
         let f = k_hat.cholesky().map_err(|_| {
-            SimError::invalid("simulation.dt", "effective stiffness is not positive")
+            SimError::invalid(SolverParam::Dt, "effective stiffness is not positive")
         })?;
         Ok(Box::new(f))
     }
@@ -454,15 +456,17 @@ mod tests {
     }
 
     #[test]
-    fn invalid_values_name_their_key() {
+    fn invalid_values_name_their_parameter() {
+        let param = |b: BridgeConfig| b.build().unwrap_err().param().cloned();
         let bad = BridgeConfig { span: 0.0, ..Default::default() };
-        assert!(bad.build().unwrap_err().to_string().contains("bridge.span"));
+        assert_eq!(param(bad), Some(Param::Deck(DeckParam::Span)));
         let bad = BridgeConfig { supports: vec![10.3], ..Default::default() };
-        assert!(bad.build().unwrap_err().to_string().contains("bridge.supports[0]"));
+        assert_eq!(param(bad), Some(Param::Support(0)));
         let bad = BridgeConfig { elements: 0, ..Default::default() };
-        assert!(bad.build().unwrap_err().to_string().contains("bridge.elements"));
+        assert_eq!(param(bad), Some(Param::Deck(DeckParam::Elements)));
         let bad = BridgeConfig { damping_ratio: -0.1, ..Default::default() };
-        assert!(bad.build().unwrap_err().to_string().contains("bridge.damping_ratio"));
+        let e = bad.build().unwrap_err().to_string();
+        assert!(e.starts_with("invalid damping ratio: must be in [0, 1)"), "{e}");
     }
 
     #[test]

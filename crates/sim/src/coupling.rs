@@ -19,6 +19,7 @@
 
 use crate::SimError;
 use crate::deck::{Deck, Probe};
+use crate::error::{DeckParam, Param, SolverParam};
 use crate::integrate::{BridgeStepper, Integrator, PreparedProbe, TrackedPoint};
 use crate::interface::{Road, Vehicle};
 use crate::response::{HistoryRecorder, OutputPoint, Recorder, Response, SolverStats};
@@ -70,23 +71,23 @@ impl Default for SolverOptions {
 }
 
 impl SolverOptions {
-    /// Check the values; errors name the `[simulation]` key.
+    /// Check the values; errors name the [`SolverParam`].
     pub fn validate(&self) -> Result<(), SimError> {
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return Err(SimError::invalid(
-                "simulation.dt",
+                SolverParam::Dt,
                 format!("must be positive (got {})", self.dt),
             ));
         }
         if !(self.duration.is_finite() && self.duration >= 0.0) {
             return Err(SimError::invalid(
-                "simulation.duration",
+                SolverParam::Duration,
                 format!("must be non-negative (got {})", self.duration),
             ));
         }
         if self.duration > 0.0 && self.steps() == 0 {
             return Err(SimError::invalid(
-                "simulation.dt",
+                SolverParam::Dt,
                 format!(
                     "{} s is longer than the whole simulated time ({} s): no step would be taken",
                     self.dt, self.duration
@@ -94,22 +95,22 @@ impl SolverOptions {
             ));
         }
         if self.duration / self.dt > 1e9 {
-            return Err(SimError::invalid("simulation.duration", "more than 1e9 time steps"));
+            return Err(SimError::invalid(SolverParam::Duration, "more than 1e9 time steps"));
         }
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
             return Err(SimError::invalid(
-                "simulation.tolerance",
+                SolverParam::Tolerance,
                 format!("must be positive (got {})", self.tolerance),
             ));
         }
         if self.max_iterations == 0 {
-            return Err(SimError::invalid("simulation.max_iterations", "must be at least 1"));
+            return Err(SimError::invalid(SolverParam::MaxIterations, "must be at least 1"));
         }
         if let Activation::Approach { length_m } = self.activation
             && !(length_m.is_finite() && length_m >= 0.0)
         {
             return Err(SimError::invalid(
-                "simulation.approach_length",
+                SolverParam::ApproachLength,
                 format!("must be non-negative (got {length_m})"),
             ));
         }
@@ -141,7 +142,7 @@ fn check_fractions(fractions: &[f64]) -> Result<(), SimError> {
     for (k, &f) in fractions.iter().enumerate() {
         if !(f.is_finite() && (0.0..=1.0).contains(&f)) {
             return Err(SimError::invalid(
-                format!("output.locations[{k}]"),
+                Param::OutputLocation(k),
                 format!("must be a fraction of the span in [0, 1] (got {f})"),
             ));
         }
@@ -790,7 +791,7 @@ fn check_lateral(deck: &dyn Deck, y: f64) -> Result<(), SimError> {
     let hw = deck.half_width();
     if y.abs() > hw + 1e-9 {
         return Err(SimError::invalid(
-            "bridge.lanes",
+            DeckParam::LaneCentres,
             format!("a wheel at y = {y} m is off the deck (half-width {hw} m)"),
         ));
     }

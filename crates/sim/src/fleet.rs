@@ -16,6 +16,7 @@ use std::sync::OnceLock;
 use rand::{Rng, RngExt};
 
 use crate::SimError;
+use crate::error::{GvwParam, Param, VehicleRef};
 use crate::interface::Trajectory;
 use crate::roughness::num;
 use crate::vehicle::{AxleParams, G, RigidBodyParams, RigidBodyVehicle};
@@ -73,7 +74,12 @@ impl VehicleType {
         rng: &mut R,
     ) -> Result<RigidBodyVehicle, SimError> {
         let f = variation.draw(rng);
-        RigidBodyVehicle::with_key(&self.params.with_gvw_factor(f), trajectory, lane, self.name)
+        RigidBodyVehicle::with_ref(
+            &self.params.with_gvw_factor(f),
+            trajectory,
+            lane,
+            VehicleRef::Type(self.name.to_string()),
+        )
     }
 }
 
@@ -108,17 +114,17 @@ impl Default for GvwVariation {
 }
 
 impl GvwVariation {
-    /// Check the values; errors name the key under `prefix`.
-    pub fn validate(&self, prefix: &str) -> Result<(), SimError> {
+    /// Check the values; errors name the [`GvwParam`].
+    pub fn validate(&self) -> Result<(), SimError> {
         if !(self.cov.is_finite() && self.cov >= 0.0) {
-            return Err(SimError::invalid(format!("{prefix}.cov"), "must be ≥ 0"));
+            return Err(SimError::invalid(GvwParam::Cov, "must be ≥ 0"));
         }
         if !(self.min_factor.is_finite()
             && self.min_factor >= MIN_GVW_FACTOR
             && self.min_factor <= 1.0)
         {
             return Err(SimError::invalid(
-                format!("{prefix}.min_factor"),
+                GvwParam::MinFactor,
                 format!("{}: must be in [{MIN_GVW_FACTOR}, 1]", num(self.min_factor)),
             ));
         }
@@ -127,7 +133,7 @@ impl GvwVariation {
             && self.max_factor <= MAX_GVW_FACTOR)
         {
             return Err(SimError::invalid(
-                format!("{prefix}.max_factor"),
+                GvwParam::MaxFactor,
                 format!("{}: must be in [1, {MAX_GVW_FACTOR}]", num(self.max_factor)),
             ));
         }
@@ -163,11 +169,12 @@ pub fn find(name: &str) -> Option<&'static VehicleType> {
     library().iter().find(|t| t.name == name)
 }
 
-/// The type called `name`, or an error naming `key` and listing the known names.
-pub fn lookup(name: &str, key: &str) -> Result<&'static VehicleType, SimError> {
+/// The type called `name`, or an error naming `param` (where the name was given) and listing
+/// the known names.
+pub fn lookup(name: &str, param: Param) -> Result<&'static VehicleType, SimError> {
     find(name).ok_or_else(|| {
         SimError::invalid(
-            key,
+            param,
             format!("unknown vehicle type `{name}` (known: {})", DEFAULT_NAMES.join(", ")),
         )
     })
@@ -301,6 +308,7 @@ fn build_library() -> Vec<VehicleType> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::VehicleField;
 
     #[test]
     fn library_covers_two_to_six_axles_and_validates() {
@@ -308,12 +316,16 @@ mod tests {
         for (k, t) in lib.iter().enumerate() {
             assert_eq!(t.name, DEFAULT_NAMES[k]);
             assert_eq!(t.axles(), k + 2);
-            t.params.validate(t.name).unwrap();
+            t.params.validate(&VehicleRef::Type(t.name.into())).unwrap();
             let span = t.params.axles.last().unwrap().position;
             assert!(t.length > span + t.front_overhang, "{}", t.name);
         }
         assert!((find("truck_5").unwrap().params.gvw() - 41.2e3 * G).abs() < 1e-6);
-        assert!(lookup("truck_9", "vehicle[0].model").is_err());
+        let e = lookup("truck_9", Param::vehicle(VehicleRef::Listed(0), VehicleField::Type));
+        assert_eq!(
+            e.unwrap_err().param(),
+            Some(&Param::vehicle(VehicleRef::Listed(0), VehicleField::Type))
+        );
     }
 
     #[test]
@@ -345,9 +357,11 @@ mod tests {
     }
 
     #[test]
-    fn extreme_gvw_bounds_are_refused_naming_the_key() {
+    fn extreme_gvw_bounds_are_refused_naming_the_parameter() {
         let v = GvwVariation { max_factor: 1e300, ..GvwVariation::default() };
-        assert!(v.validate("fleet.gvw").unwrap_err().to_string().contains("fleet.gvw.max_factor"));
+        let e = v.validate().unwrap_err();
+        assert_eq!(e.param(), Some(&Param::Gvw(GvwParam::MaxFactor)));
+        assert!(e.to_string().starts_with("invalid largest gross-weight factor: "), "{e}");
     }
 
     #[test]

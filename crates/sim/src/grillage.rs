@@ -33,6 +33,7 @@
 use crate::SimError;
 use crate::bridge::{element_mass, element_stiffness, hermite, rayleigh};
 use crate::deck::{Deck, LinearSolve, ShapeEval};
+use crate::error::{DeckParam, Param, SolverParam};
 use crate::linalg::{BandedCholesky, SymBanded};
 use crate::sparse::{SparseBuilder, SparseCholesky, SparseSym, lowest_modes};
 
@@ -112,7 +113,7 @@ impl Default for GrillageParams {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<(), SimError> {
+fn positive(key: DeckParam, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -120,7 +121,7 @@ fn positive(key: &str, v: f64) -> Result<(), SimError> {
     }
 }
 
-fn non_negative(key: &str, v: f64) -> Result<(), SimError> {
+fn non_negative(key: DeckParam, v: f64) -> Result<(), SimError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
@@ -131,10 +132,10 @@ fn non_negative(key: &str, v: f64) -> Result<(), SimError> {
 impl GrillageParams {
     /// Check every value (errors name the `bridge.` key).
     pub fn validate(&self) -> Result<(), SimError> {
-        positive("bridge.span", self.span)?;
+        positive(DeckParam::Span, self.span)?;
         if self.span > crate::bridge::MAX_SPAN {
             return Err(SimError::invalid(
-                "bridge.span",
+                DeckParam::Span,
                 format!(
                     "{} m is longer than any bridge (at most {} m)",
                     self.span,
@@ -142,39 +143,39 @@ impl GrillageParams {
                 ),
             ));
         }
-        positive("bridge.youngs_modulus", self.youngs_modulus)?;
-        positive("bridge.girder_inertia", self.girder_inertia)?;
-        non_negative("bridge.girder_torsion", self.girder_torsion)?;
-        positive("bridge.mass_per_length", self.mass_per_length)?;
-        positive("bridge.slab_thickness", self.slab_thickness)?;
-        non_negative("bridge.diaphragm_inertia", self.diaphragm_inertia)?;
-        non_negative("bridge.diaphragm_torsion", self.diaphragm_torsion)?;
+        positive(DeckParam::YoungsModulus, self.youngs_modulus)?;
+        positive(DeckParam::GirderInertia, self.girder_inertia)?;
+        non_negative(DeckParam::GirderTorsion, self.girder_torsion)?;
+        positive(DeckParam::MassPerLength, self.mass_per_length)?;
+        positive(DeckParam::SlabThickness, self.slab_thickness)?;
+        non_negative(DeckParam::DiaphragmInertia, self.diaphragm_inertia)?;
+        non_negative(DeckParam::DiaphragmTorsion, self.diaphragm_torsion)?;
         if let Some(v) = self.girder_polar_mass {
-            positive("bridge.girder_polar_mass", v)?;
+            positive(DeckParam::GirderPolarMass, v)?;
         }
         if let Some(v) = self.transverse_inertia {
-            non_negative("bridge.transverse_inertia", v)?;
+            non_negative(DeckParam::TransverseInertia, v)?;
         }
         if let Some(v) = self.transverse_torsion {
-            non_negative("bridge.transverse_torsion", v)?;
+            non_negative(DeckParam::TransverseTorsion, v)?;
         }
         if !(self.poisson_ratio.is_finite() && (-1.0..0.5).contains(&self.poisson_ratio)) {
             return Err(SimError::invalid(
-                "bridge.poisson_ratio",
+                DeckParam::PoissonRatio,
                 format!("must be in (-1, 0.5) (got {})", self.poisson_ratio),
             ));
         }
         if self.girders == 0 {
-            return Err(SimError::invalid("bridge.girders", "must be at least 1 (got 0)"));
+            return Err(SimError::invalid(DeckParam::Girders, "must be at least 1 (got 0)"));
         }
         if self.girders > 1 {
-            positive("bridge.girder_spacing", self.girder_spacing)?;
+            positive(DeckParam::GirderSpacing, self.girder_spacing)?;
         }
         // After the spacing: the width's default is girders × spacing.
-        positive("bridge.width", self.width)?;
+        positive(DeckParam::Width, self.width)?;
         if self.elements < 2 || self.elements * self.girders > MAX_CELLS {
             return Err(SimError::invalid(
-                "bridge.elements",
+                DeckParam::Elements,
                 format!(
                     "must be at least 2, with girders × elements at most {MAX_CELLS} (got {} × {})",
                     self.girders, self.elements
@@ -184,26 +185,26 @@ impl GrillageParams {
         let outer = 0.5 * (self.girders - 1) as f64 * self.girder_spacing;
         if self.width < 2.0 * outer {
             return Err(SimError::invalid(
-                "bridge.width",
+                DeckParam::Width,
                 format!("{} m is narrower than the outer girders' {} m", self.width, 2.0 * outer),
             ));
         }
         for (k, &f) in self.diaphragms.iter().enumerate() {
             if !(f.is_finite() && (0.0..=1.0).contains(&f)) {
                 return Err(SimError::invalid(
-                    format!("bridge.diaphragms[{k}]"),
+                    Param::Diaphragm(k),
                     format!("must be a fraction of the span in [0, 1] (got {f})"),
                 ));
             }
         }
         if !(self.damping_ratio.is_finite() && (0.0..1.0).contains(&self.damping_ratio)) {
             return Err(SimError::invalid(
-                "bridge.damping_ratio",
+                DeckParam::DampingRatio,
                 format!("must be in [0, 1) (got {})", self.damping_ratio),
             ));
         }
         if self.modes < 2 {
-            return Err(SimError::invalid("simulation.modes", "must be at least 2"));
+            return Err(SimError::invalid(SolverParam::Modes, "must be at least 2"));
         }
         Ok(())
     }
@@ -363,20 +364,20 @@ impl Grillage {
         let k = kb.build();
         let k_factor = k.cholesky().ok_or_else(|| {
             SimError::invalid(
-                "bridge",
+                DeckParam::Deck,
                 "the grillage's stiffness matrix is not positive definite (a stiffness of zero \
                  leaves a mechanism: check girder_torsion, slab_thickness and the diaphragms)",
             )
         })?;
         let m_factor = m.cholesky().map_err(|_| {
             SimError::invalid(
-                "bridge.girder_polar_mass",
+                DeckParam::GirderPolarMass,
                 "the mass matrix is not positive definite",
             )
         })?;
         let count = p.modes.min(n_free);
         let (values, modes) = lowest_modes(&k_factor, &m_factor, count)
-            .map_err(|e| SimError::invalid("bridge", e))?;
+            .map_err(|e| SimError::invalid(DeckParam::Deck, e))?;
         let omega: Vec<f64> = values.iter().map(|l| l.max(0.0).sqrt()).collect();
         let freq_hz = omega.iter().map(|w| w / (2.0 * std::f64::consts::PI)).collect();
         let (a0, a1) = if count >= 2 {
@@ -527,7 +528,7 @@ impl Deck for Grillage {
         }
         let k_hat = SparseSym::combine(c_k, &self.k, c_m, &m_sparse.build());
         let f = k_hat.cholesky().ok_or_else(|| {
-            SimError::invalid("simulation.dt", "effective stiffness is not positive")
+            SimError::invalid(SolverParam::Dt, "effective stiffness is not positive")
         })?;
         Ok(Box::new(f))
     }

@@ -17,6 +17,7 @@
 
 use crate::SimError;
 use crate::deck::{Deck, LinearSolve, Probe, ShapeEval};
+use crate::error::SolverParam;
 
 /// How the bridge is integrated in time.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -127,7 +128,7 @@ impl<'b> BridgeStepper<'b> {
     /// A stepper at rest for `bridge` with step `dt` (s).
     pub fn new(bridge: &'b dyn Deck, integrator: Integrator, dt: f64) -> Result<Self, SimError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(SimError::invalid("simulation.dt", format!("must be positive (got {dt})")));
+            return Err(SimError::invalid(SolverParam::Dt, format!("must be positive (got {dt})")));
         }
         let n = bridge.n_dofs();
         let (a0, a1) = bridge.rayleigh();
@@ -152,7 +153,7 @@ impl<'b> BridgeStepper<'b> {
             }
             Integrator::Modal { modes } => {
                 if modes == 0 {
-                    return Err(SimError::invalid("simulation.modes", "must be at least 1"));
+                    return Err(SimError::invalid(SolverParam::Modes, "must be at least 1"));
                 }
                 // Asking for more modes than the deck has computed means all of them.
                 let modes = modes.min(bridge.n_modes());

@@ -15,6 +15,7 @@ use std::f64::consts::PI;
 use rand::{Rng, RngExt};
 
 use crate::SimError;
+use crate::error::{Param, ProfileParam, Reason, RoughnessParam};
 use crate::interface::Road;
 
 /// ISO 8608 reference spatial frequency `n0`, cycle/m.
@@ -137,7 +138,7 @@ impl Spectrum {
     fn validate(&self) -> Result<(), SimError> {
         if !(self.gd_n0.is_finite() && self.gd_n0 > 0.0 && self.gd_n0 <= MAX_GD_N0) {
             return Err(SimError::invalid(
-                "roughness.gd_n0",
+                RoughnessParam::GdN0,
                 format!(
                     "{}: must be a positive number of m³, at most {MAX_GD_N0}",
                     num(self.gd_n0)
@@ -147,13 +148,19 @@ impl Spectrum {
         // Waviness above 10 is no road (ISO 8608 fits give 1.5–3.5) and would overflow
         // (n / n0)^−w at the band's ends.
         if !(self.waviness.is_finite() && self.waviness > 0.0 && self.waviness <= 10.0) {
-            return Err(SimError::invalid("roughness.waviness", "must be in (0, 10]"));
+            return Err(SimError::invalid(RoughnessParam::Waviness, "must be in (0, 10]"));
         }
         if !(self.n_min.is_finite() && self.n_min > 0.0) {
-            return Err(SimError::invalid("roughness.n_min", "must be positive (cycle/m)"));
+            return Err(SimError::invalid(RoughnessParam::NMin, "must be positive (cycle/m)"));
         }
         if !(self.n_max.is_finite() && self.n_max > self.n_min) {
-            return Err(SimError::invalid("roughness.n_max", "must exceed roughness.n_min"));
+            return Err(SimError::invalid(
+                RoughnessParam::NMax,
+                Reason::new(vec![
+                    "must exceed ".into(),
+                    Param::Roughness(RoughnessParam::NMin).into(),
+                ]),
+            ));
         }
         Ok(())
     }
@@ -323,11 +330,11 @@ impl ProfileGenerator {
         spec.spectrum.validate()?;
         let dx = spec.dx;
         if !(dx.is_finite() && dx > 0.0) {
-            return Err(SimError::invalid("roughness.dx", "must be a positive length in m"));
+            return Err(SimError::invalid(RoughnessParam::Dx, "must be a positive length in m"));
         }
         if spec.spectrum.n_max > 0.5 / dx {
             return Err(SimError::invalid(
-                "roughness.dx",
+                RoughnessParam::Dx,
                 format!(
                     "{dx} m resolves spatial frequencies up to {} cycle/m only, the band reaches \
                      {} cycle/m: use dx ≤ {} m",
@@ -341,19 +348,19 @@ impl ProfileGenerator {
         // distinct for every i (at |x| = 1e7 m the spacing of f64 is 2e-9 m).
         if !(x_start.is_finite() && x_start.abs() <= MAX_ABS_X) {
             return Err(SimError::invalid(
-                "roughness.x_start",
+                RoughnessParam::XStart,
                 format!("{} m: the profile must start within ±{MAX_ABS_X} m", num(x_start)),
             ));
         }
         if !(length.is_finite() && length > 0.0 && length <= MAX_ABS_X) {
             return Err(SimError::invalid(
-                "roughness.length",
+                RoughnessParam::Length,
                 format!("{} m: must be a positive length of at most {MAX_ABS_X} m", num(length)),
             ));
         }
         if !(1..=MAX_LANES).contains(&spec.layout.lanes) {
             return Err(SimError::invalid(
-                "roughness.lanes",
+                RoughnessParam::Lanes,
                 format!("{}: must be 1 to {MAX_LANES}", spec.layout.lanes),
             ));
         }
@@ -362,11 +369,11 @@ impl ProfileGenerator {
         let max = MAX_POINTS as f64;
         let pad = match spec.patch_length {
             Some(p) if !(p.is_finite() && p >= 0.0) => {
-                return Err(SimError::invalid("roughness.patch_length", "must be ≥ 0 m"));
+                return Err(SimError::invalid(RoughnessParam::PatchLength, "must be ≥ 0 m"));
             }
             Some(p) if 0.5 * p / dx + 1.0 > 0.25 * max => {
                 return Err(SimError::invalid(
-                    "roughness.patch_length",
+                    RoughnessParam::PatchLength,
                     format!(
                         "{} m is {} grid spacings of {} m: too long",
                         num(p),
@@ -381,7 +388,7 @@ impl ProfileGenerator {
         let along = length / dx;
         if along + 1.0 > 0.5 * max {
             return Err(SimError::invalid(
-                "roughness.dx",
+                RoughnessParam::Dx,
                 format!(
                     "{} m gives {} grid points over {} m, too many (at most {}): use a coarser \
                      dx or a shorter road",
@@ -397,7 +404,7 @@ impl ProfileGenerator {
         let period = 4.0 / spec.spectrum.n_min;
         if period > MAX_ABS_X {
             return Err(SimError::invalid(
-                "roughness.n_min",
+                RoughnessParam::NMin,
                 format!(
                     "{} cycle/m needs a period of {} m (at most {MAX_ABS_X} m): raise n_min",
                     num(spec.spectrum.n_min),
@@ -408,7 +415,7 @@ impl ProfileGenerator {
         let period_points = period / dx;
         if period_points > max {
             return Err(SimError::invalid(
-                "roughness.dx",
+                RoughnessParam::Dx,
                 format!(
                     "{} m gives {} grid points over the {} m period that n_min = {} cycle/m needs \
                      (at most {MAX_POINTS}): use a coarser dx or raise n_min",
@@ -425,7 +432,7 @@ impl ProfileGenerator {
         let needed = (n_points + 2 * pad).max(period_points.ceil() as usize);
         if needed > MAX_POINTS {
             return Err(SimError::invalid(
-                "roughness.dx",
+                RoughnessParam::Dx,
                 format!(
                     "{needed} grid points (road plus tyre-patch margins) is too many (at most \
                      {MAX_POINTS}): use a coarser dx, a shorter road or a shorter patch"
@@ -448,13 +455,13 @@ impl ProfileGenerator {
         // between two bins, none at all: an all-zero road).
         if amp.iter().any(|a| !a.is_finite()) {
             return Err(SimError::invalid(
-                "roughness.gd_n0",
+                RoughnessParam::GdN0,
                 "with this waviness and band the spectrum's power is not a finite number",
             ));
         }
         if bins.len() < MIN_BINS {
             return Err(SimError::invalid(
-                "roughness.n_max",
+                RoughnessParam::NMax,
                 format!(
                     "the band {} … {} cycle/m holds {} harmonics of the {dn} cycle/m grid (at \
                      least {MIN_BINS} needed): widen the band",
@@ -640,15 +647,15 @@ impl RoadProfile {
     /// increasing (m), one elevation vector (m, up) per track, each as long as `x`.
     pub fn from_samples(x: Vec<f64>, tracks: Vec<Vec<f64>>) -> Result<Self, SimError> {
         if x.len() < 2 {
-            return Err(SimError::invalid("profile", "needs at least two rows"));
+            return Err(SimError::invalid(ProfileParam::Profile, "needs at least two rows"));
         }
         if tracks.is_empty() {
-            return Err(SimError::invalid("profile", "needs at least one track"));
+            return Err(SimError::invalid(ProfileParam::Profile, "needs at least one track"));
         }
         for (i, w) in x.windows(2).enumerate() {
             if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
                 return Err(SimError::invalid(
-                    "profile.x_m",
+                    ProfileParam::X,
                     format!("must increase strictly: row {} has {} after {}", i + 2, w[1], w[0]),
                 ));
             }
@@ -656,13 +663,13 @@ impl RoadProfile {
         for (t, h) in tracks.iter().enumerate() {
             if h.len() != x.len() {
                 return Err(SimError::invalid(
-                    "profile",
+                    ProfileParam::Profile,
                     format!("track {t} has {} values for {} x values", h.len(), x.len()),
                 ));
             }
             if let Some(i) = h.iter().position(|v| !v.is_finite()) {
                 return Err(SimError::invalid(
-                    "profile",
+                    ProfileParam::Profile,
                     format!("track {t} row {} is not a finite number", i + 1),
                 ));
             }
@@ -673,11 +680,14 @@ impl RoadProfile {
     /// A profile on the uniform grid `x0 + i · dx`.
     pub fn uniform(x0: f64, dx: f64, tracks: Vec<Vec<f64>>) -> Result<Self, SimError> {
         if !(dx.is_finite() && dx > 0.0 && x0.is_finite()) {
-            return Err(SimError::invalid("profile.dx", "must be positive"));
+            return Err(SimError::invalid(ProfileParam::Dx, "must be positive"));
         }
         let n = tracks.first().map_or(0, Vec::len);
         if n < 2 || tracks.iter().any(|t| t.len() != n) {
-            return Err(SimError::invalid("profile", "tracks need the same length, at least 2"));
+            return Err(SimError::invalid(
+                ProfileParam::Profile,
+                "tracks need the same length, at least 2",
+            ));
         }
         Ok(RoadProfile { grid: Grid::Uniform { x0, dx, n }, tracks, wrap: true })
     }
@@ -804,13 +814,17 @@ impl Road for RoadProfile {
         let k = self.segment(x)?;
         let t = self.stored_track(track).ok_or_else(|| {
             SimError::invalid(
-                "roughness.lanes",
-                format!(
-                    "a wheel runs on track {track} (lane {}) but the generated road has {} \
-                     lanes: raise roughness.lanes",
-                    track / 2,
-                    self.tracks.len() / 2
-                ),
+                RoughnessParam::Lanes,
+                Reason::new(vec![
+                    format!(
+                        "a wheel runs on track {track} (lane {}) but the generated road has {} \
+                         lanes: raise ",
+                        track / 2,
+                        self.tracks.len() / 2
+                    )
+                    .into(),
+                    Param::Roughness(RoughnessParam::Lanes).into(),
+                ]),
             )
         })?;
         let h = &self.tracks[t];
@@ -856,56 +870,57 @@ mod tests {
     }
 
     /// The error a generator built from `spec` over `[x_start, x_start + length]` gives, as
-    /// text; it must name `key`.
-    fn refused(spec: &ProfileSpec, x_start: f64, length: f64, key: &str) -> String {
+    /// text; it must be about `key`.
+    fn refused(spec: &ProfileSpec, x_start: f64, length: f64, key: RoughnessParam) -> String {
         let e = ProfileGenerator::new(spec, x_start, length).unwrap_err();
         assert!(e.is_bad_input());
         let text = e.to_string();
-        assert!(text.contains(&format!("`{key}`")), "expected {key}: {text}");
+        assert_eq!(e.param(), Some(&Param::Roughness(key)), "expected {key:?}: {text}");
+        assert!(text.starts_with(&format!("invalid {}: ", key.describe())), "{text}");
         text
     }
 
     #[test]
-    fn extreme_sizes_are_refused_naming_the_key() {
+    fn extreme_sizes_are_refused_naming_the_parameter() {
         // Each of these once overflowed a usize conversion (panic) or asked for n_tracks² per
         // harmonic of memory (abort).
         let b = ProfileSpec::iso(RoughnessClass::B);
-        refused(&ProfileSpec { dx: 1e-300, ..b }, 0.0, 10.0, "roughness.dx");
-        refused(&b, 0.0, 1e300, "roughness.length");
-        refused(&b, 0.0, 9e6, "roughness.dx");
+        refused(&ProfileSpec { dx: 1e-300, ..b }, 0.0, 10.0, RoughnessParam::Dx);
+        refused(&b, 0.0, 1e300, RoughnessParam::Length);
+        refused(&b, 0.0, 9e6, RoughnessParam::Dx);
         refused(
             &ProfileSpec { patch_length: Some(1e300), ..b },
             0.0,
             10.0,
-            "roughness.patch_length",
+            RoughnessParam::PatchLength,
         );
         let mut many = b;
         many.layout.lanes = 100_000;
-        refused(&many, 0.0, 10.0, "roughness.lanes");
+        refused(&many, 0.0, 10.0, RoughnessParam::Lanes);
         many.layout.lanes = MAX_LANES;
         ProfileGenerator::new(&many, 0.0, 10.0).unwrap();
         let tiny = Spectrum { n_min: 1e-300, ..b.spectrum };
-        let t = refused(&ProfileSpec { spectrum: tiny, ..b }, 0.0, 10.0, "roughness.n_min");
+        let t = refused(&ProfileSpec { spectrum: tiny, ..b }, 0.0, 10.0, RoughnessParam::NMin);
         assert!(!t.contains("18446744073709551615") && t.contains("e300 m"), "{t}");
         // A sensible n_min whose period is too fine a grid at this dx: dx is blamed.
         let long = Spectrum { n_min: 1e-3, ..b.spectrum };
-        refused(&ProfileSpec { spectrum: long, dx: 5e-5, ..b }, 0.0, 10.0, "roughness.dx");
+        refused(&ProfileSpec { spectrum: long, dx: 5e-5, ..b }, 0.0, 10.0, RoughnessParam::Dx);
     }
 
     #[test]
-    fn silent_nonsense_is_refused_naming_the_key() {
+    fn silent_nonsense_is_refused_naming_the_parameter() {
         let b = ProfileSpec::iso(RoughnessClass::B);
         // A band inside one bin gave an all-zero profile.
         let narrow = Spectrum { n_min: 1.0, n_max: 1.0000001, ..b.spectrum };
-        refused(&ProfileSpec { spectrum: narrow, ..b }, 0.0, 10.0, "roughness.n_max");
+        refused(&ProfileSpec { spectrum: narrow, ..b }, 0.0, 10.0, RoughnessParam::NMax);
         // G_d(n0) = 1e308 wrote `inf`.
         let huge = Spectrum { gd_n0: 1e308, ..b.spectrum };
-        refused(&ProfileSpec { spectrum: huge, ..b }, 0.0, 10.0, "roughness.gd_n0");
+        refused(&ProfileSpec { spectrum: huge, ..b }, 0.0, 10.0, RoughnessParam::GdN0);
         let steep = Spectrum { waviness: 1e3, ..b.spectrum };
-        refused(&ProfileSpec { spectrum: steep, ..b }, 0.0, 10.0, "roughness.waviness");
+        refused(&ProfileSpec { spectrum: steep, ..b }, 0.0, 10.0, RoughnessParam::Waviness);
         // x_start = 1e308 gave a constant x column.
-        refused(&b, 1e308, 10.0, "roughness.x_start");
-        refused(&b, -2e7, 10.0, "roughness.x_start");
+        refused(&b, 1e308, 10.0, RoughnessParam::XStart);
+        refused(&b, -2e7, 10.0, RoughnessParam::XStart);
         // The largest accepted start still has distinct abscissae.
         let p = ProfileGenerator::new(&b, -MAX_ABS_X, 1.0).unwrap().sample(&mut rng());
         assert!((1..p.len()).all(|i| p.x(i) > p.x(i - 1)));
@@ -923,7 +938,11 @@ mod tests {
         let p = ProfileGenerator::new(&spec, 0.0, 10.0).unwrap().sample(&mut rng());
         assert!(p.elevation(3, 5.0).is_ok());
         let e = p.elevation(4, 5.0).unwrap_err();
-        assert!(e.is_bad_input() && e.to_string().contains("`roughness.lanes`"), "{e}");
+        assert!(
+            e.is_bad_input() && e.param() == Some(&Param::Roughness(RoughnessParam::Lanes)),
+            "{e}"
+        );
+        assert!(e.to_string().ends_with("raise number of lanes of the profile"), "{e}");
         assert!(e.to_string().contains("lane 2"), "{e}");
         // Smoothing keeps the rule.
         assert!(p.smoothed(0.2).elevation(4, 5.0).is_err());

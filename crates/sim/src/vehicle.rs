@@ -17,6 +17,7 @@
 //! spent in the air.
 
 use crate::SimError;
+use crate::error::{Param, VehicleField, VehicleRef};
 use crate::interface::{LateralPath, Trajectory, Vehicle};
 use crate::roughness::num;
 
@@ -40,7 +41,7 @@ pub const MAX_DAMPING: f64 = 1e10;
 pub const MAX_LENGTH: f64 = 100.0;
 
 /// `v` finite, positive (or ≥ 0 with `zero_ok`) and at most `max`; else an error naming `key`.
-fn in_range(key: String, v: f64, zero_ok: bool, max: f64) -> Result<(), SimError> {
+fn in_range(key: Param, v: f64, zero_ok: bool, max: f64) -> Result<(), SimError> {
     let low_ok = if zero_ok { v >= 0.0 } else { v > 0.0 };
     if v.is_finite() && low_ok && v <= max {
         return Ok(());
@@ -124,38 +125,37 @@ impl RigidBodyParams {
         p
     }
 
-    /// Check every value; errors name the key under `prefix` (e.g. `vehicle[2]`).
-    pub fn validate(&self, prefix: &str) -> Result<(), SimError> {
-        let key = |k: &str| if prefix.is_empty() { k.to_string() } else { format!("{prefix}.{k}") };
+    /// Check every value; errors name the parameter of `vehicle` ([`Param::Vehicle`]).
+    pub fn validate(&self, vehicle: &VehicleRef) -> Result<(), SimError> {
+        use VehicleField as F;
+        let key = |f| Param::vehicle(vehicle.clone(), f);
         let n = self.axles.len();
         if !(2..=6).contains(&n) {
-            return Err(SimError::invalid(key("axle"), format!("needs 2 to 6 axles, got {n}")));
+            return Err(SimError::invalid(key(F::Axles), format!("needs 2 to 6 axles, got {n}")));
         }
-        for (name, v) in
-            [("pitch_inertia", self.pitch_inertia), ("roll_inertia", self.roll_inertia)]
-        {
-            in_range(key(name), v, false, MAX_INERTIA)?;
+        for (f, v) in [(F::PitchInertia, self.pitch_inertia), (F::RollInertia, self.roll_inertia)] {
+            in_range(key(f), v, false, MAX_INERTIA)?;
         }
         for (i, a) in self.axles.iter().enumerate() {
-            let k = |f: &str| key(&format!("axle[{i}].{f}"));
+            let k = |f| Param::axle(vehicle.clone(), i, f);
             let positive = [
-                ("load", a.load, MAX_LOAD),
-                ("wheel_mass", a.wheel_mass, MAX_WHEEL_MASS),
-                ("suspension_stiffness", a.suspension_stiffness, MAX_STIFFNESS),
-                ("tyre_stiffness", a.tyre_stiffness, MAX_STIFFNESS),
-                ("half_track", a.half_track, MAX_LENGTH),
+                (F::Load, a.load, MAX_LOAD),
+                (F::WheelMass, a.wheel_mass, MAX_WHEEL_MASS),
+                (F::SuspensionStiffness, a.suspension_stiffness, MAX_STIFFNESS),
+                (F::TyreStiffness, a.tyre_stiffness, MAX_STIFFNESS),
+                (F::HalfTrack, a.half_track, MAX_LENGTH),
             ];
             for (f, v, max) in positive {
                 in_range(k(f), v, false, max)?;
             }
             for (f, v) in
-                [("suspension_damping", a.suspension_damping), ("tyre_damping", a.tyre_damping)]
+                [(F::SuspensionDamping, a.suspension_damping), (F::TyreDamping, a.tyre_damping)]
             {
                 in_range(k(f), v, true, MAX_DAMPING)?;
             }
             if !(a.position.is_finite() && a.position >= 0.0 && a.position <= MAX_LENGTH) {
                 return Err(SimError::invalid(
-                    k("position"),
+                    k(F::Position),
                     format!(
                         "{} m: must be 0 to {MAX_LENGTH} m behind the front axle",
                         num(a.position)
@@ -163,14 +163,14 @@ impl RigidBodyParams {
                 ));
             }
             if i == 0 && a.position != 0.0 {
-                return Err(SimError::invalid(k("position"), "the front axle has position 0"));
+                return Err(SimError::invalid(k(F::Position), "the front axle has position 0"));
             }
             if i > 0 && a.position < self.axles[i - 1].position {
-                return Err(SimError::invalid(k("position"), "axles must be listed front first"));
+                return Err(SimError::invalid(k(F::Position), "axles must be listed front first"));
             }
             if self.sprung_load(i) <= 0.0 {
                 return Err(SimError::invalid(
-                    k("load"),
+                    k(F::Load),
                     format!(
                         "{} N does not exceed the unsprung weight 2 · wheel_mass · g = {} N",
                         a.load,
@@ -180,22 +180,29 @@ impl RigidBodyParams {
             }
         }
         if self.axles.last().map(|a| a.position) == Some(0.0) {
-            return Err(SimError::invalid(key("axle"), "axles must not all sit at position 0"));
+            return Err(SimError::invalid(key(F::Axles), "axles must not all sit at position 0"));
         }
         Ok(())
     }
 }
 
-/// A constant-speed trajectory, checked: `speed > 0`, `entry_time` finite.
-pub fn constant_trajectory(key: &str, speed: f64, entry_time: f64) -> Result<Trajectory, SimError> {
+/// A constant-speed trajectory of `vehicle`, checked: `speed > 0`, `entry_time` finite.
+pub fn constant_trajectory(
+    vehicle: &VehicleRef,
+    speed: f64,
+    entry_time: f64,
+) -> Result<Trajectory, SimError> {
     if !(speed.is_finite() && speed > 0.0) {
         return Err(SimError::invalid(
-            format!("{key}.speed"),
+            Param::vehicle(vehicle.clone(), VehicleField::Speed),
             format!("must be positive (got {})", num(speed)),
         ));
     }
     if !entry_time.is_finite() {
-        return Err(SimError::invalid(format!("{key}.entry_time"), "must be finite"));
+        return Err(SimError::invalid(
+            Param::vehicle(vehicle.clone(), VehicleField::EntryTime),
+            "must be finite",
+        ));
     }
     Ok(Trajectory::Constant { speed, entry_time })
 }
@@ -315,17 +322,18 @@ impl RigidBodyVehicle {
         trajectory: Trajectory,
         lane: usize,
     ) -> Result<Self, SimError> {
-        RigidBodyVehicle::with_key(params, trajectory, lane, "")
+        RigidBodyVehicle::with_ref(params, trajectory, lane, VehicleRef::Unnamed)
     }
 
-    /// [`RigidBodyVehicle::new`], its errors named under `key` (e.g. `vehicle[2]`).
-    pub fn with_key(
+    /// [`RigidBodyVehicle::new`], its errors naming the parameters of `vehicle` (e.g. the
+    /// caller's vehicle 2).
+    pub fn with_ref(
         params: &RigidBodyParams,
         trajectory: Trajectory,
         lane: usize,
-        key: &str,
+        vehicle: VehicleRef,
     ) -> Result<Self, SimError> {
-        params.validate(key)?;
+        params.validate(&vehicle)?;
         let cg = params.cg_behind_front();
         let mut wheels = Vec::with_capacity(2 * params.axles.len());
         for a in &params.axles {
@@ -351,9 +359,8 @@ impl RigidBodyVehicle {
         // The dynamic matrices of `prepare` exceed this one in the Loewner order (their wheel
         // terms are larger and a0·M is added), so when it is regular so are they.
         let s_static_inv = inv3(&s).ok_or_else(|| {
-            let name = if key.is_empty() { "axle".to_string() } else { format!("{key}.axle") };
             SimError::invalid(
-                name,
+                Param::vehicle(vehicle, VehicleField::Axles),
                 "the axle layout cannot carry the body in bounce, pitch and roll (singular)",
             )
         })?;
@@ -734,38 +741,45 @@ mod tests {
     }
 
     #[test]
-    fn validation_names_the_key() {
+    fn validation_names_the_parameter() {
         let mut p = two_axle();
         p.axles[1].tyre_stiffness = -1.0;
-        let e = p.validate("vehicle[3]").unwrap_err().to_string();
-        assert!(e.contains("vehicle[3].axle[1].tyre_stiffness"), "{e}");
+        let e = p.validate(&VehicleRef::Listed(3)).unwrap_err();
+        let want = Param::axle(VehicleRef::Listed(3), 1, VehicleField::TyreStiffness);
+        assert_eq!(e.param(), Some(&want));
+        assert!(
+            e.to_string().starts_with("invalid tyre stiffness of axle 1 of vehicle 3: "),
+            "{e}"
+        );
         p.axles.truncate(1);
-        assert!(p.validate("v").unwrap_err().to_string().contains("2 to 6"));
+        assert!(p.validate(&VehicleRef::Unnamed).unwrap_err().to_string().contains("2 to 6"));
     }
 
     #[test]
-    fn extreme_parameters_are_refused_naming_the_key() {
+    fn extreme_parameters_are_refused_naming_the_parameter() {
         // Each of these once reached `prepare` and panicked on a "singular" condensed matrix.
         let tr = Trajectory::Constant { speed: 20.0, entry_time: 0.0 };
-        let check = |p: RigidBodyParams, key: &str| {
-            let e = RigidBodyVehicle::with_key(&p, tr.clone(), 0, "vehicle[1]").unwrap_err();
-            assert!(e.is_bad_input() && e.to_string().contains(&format!("`{key}`")), "{e}");
+        let check = |p: RigidBodyParams, axle: Option<usize>, field: VehicleField| {
+            let e = RigidBodyVehicle::with_ref(&p, tr.clone(), 0, VehicleRef::Listed(1));
+            let e = e.unwrap_err();
+            let want = Param::Vehicle { vehicle: VehicleRef::Listed(1), axle, field };
+            assert!(e.is_bad_input() && e.param() == Some(&want), "{e}");
         };
         let mut p = two_axle();
         p.axles[0].load = 1e15;
-        check(p, "vehicle[1].axle[0].load");
+        check(p, Some(0), VehicleField::Load);
         let mut p = two_axle();
         p.pitch_inertia = 1e300;
         p.roll_inertia = 1e300;
-        check(p, "vehicle[1].pitch_inertia");
+        check(p, None, VehicleField::PitchInertia);
         let mut p = two_axle();
         p.axles[1].tyre_damping = 1e300;
-        check(p, "vehicle[1].axle[1].tyre_damping");
+        check(p, Some(1), VehicleField::TyreDamping);
         // A rear suspension 1e-300 N/m: the body is held in bounce, pitch and roll by the front
-        // axle alone, a singular layout; the error carries the vehicle's prefix.
+        // axle alone, a singular layout; the error names the vehicle's axle layout.
         let mut p = two_axle();
         p.axles[1].suspension_stiffness = 1e-300;
-        check(p, "vehicle[1].axle");
+        check(p, None, VehicleField::Axles);
         // The largest accepted values build and step.
         let mut p = two_axle();
         p.pitch_inertia = MAX_INERTIA;

@@ -24,6 +24,7 @@ pub use lines::StaticLines;
 
 use crate::SimError;
 use crate::Vehicle;
+use crate::error::{DeckParam, ScreeningParam, TrafficParam};
 use crate::fleet::GvwVariation;
 use crate::interface::monotone;
 use crate::traffic::{RoadStream, Traffic};
@@ -542,7 +543,7 @@ impl VehicleFeed for AutomatonFeed<'_> {
     }
     fn jammed(&self) -> Option<SimError> {
         Some(SimError::invalid(
-            "traffic.flow",
+            TrafficParam::Flow,
             "the deck was never clear in the hour after the day's end: the traffic is jammed on \
              it (lower the flow)",
         ))
@@ -561,10 +562,10 @@ pub fn screen_day<R: Rng + ?Sized>(
 ) -> Result<DayScreen, SimError> {
     let c = &traffic.config;
     if screener.types.len() != traffic.classes.len() {
-        return Err(SimError::invalid("traffic.class", "one screening type per class"));
+        return Err(SimError::invalid(TrafficParam::Classes, "one screening type per class"));
     }
     if screener.lanes() < c.lanes {
-        return Err(SimError::invalid("bridge.lanes", "a centre per lane"));
+        return Err(SimError::invalid(DeckParam::LaneCentres, "a centre per lane"));
     }
     check_options(opts)?;
     let road = RoadStream::new(traffic, screener.span, opts.approach, rng)?;
@@ -575,7 +576,7 @@ pub fn screen_day<R: Rng + ?Sized>(
 
 fn check_options(opts: &ScreenOptions) -> Result<(), SimError> {
     if !(opts.dx.is_finite() && opts.dx > 0.0) {
-        return Err(SimError::invalid("screening.dx", "must be positive"));
+        return Err(SimError::invalid(ScreeningParam::Dx, "must be positive"));
     }
     Ok(())
 }

@@ -1,9 +1,10 @@
 //! The automaton's typed parameters ([`TrafficConfig`]), their defaults (the paper's case),
 //! and their validation into the checked [`Traffic`] that the automaton runs on. The scenario's
 //! `[traffic]` table (serde, `traffic.source`, `[traffic.wim]`) is read by `daf-study`
-//! (`daf_study::traffic_config`); the errors here name the parameters by their scenario keys
-//! (`traffic.flow`), which `daf traffic run` shares.
+//! (`daf_study::traffic_config`); the errors here name the parameters by
+//! [`Param`], which the callers render as their own keys.
 
+use crate::error::{ClassField, Param, TrafficParam};
 use crate::{SimError, fleet};
 
 /// One class of vehicle in the traffic mix. The automaton only needs its length (how many cells
@@ -224,7 +225,7 @@ impl Traffic {
 }
 
 /// `x` must be a finite positive number; the error names `name`.
-pub(crate) fn positive(name: &str, x: f64) -> Result<(), SimError> {
+pub(crate) fn positive(name: impl Into<Param>, x: f64) -> Result<(), SimError> {
     if x.is_finite() && x > 0.0 {
         Ok(())
     } else {
@@ -233,7 +234,7 @@ pub(crate) fn positive(name: &str, x: f64) -> Result<(), SimError> {
 }
 
 /// `x` must be a finite non-negative number; the error names `name`.
-pub(crate) fn non_negative(name: &str, x: f64) -> Result<(), SimError> {
+pub(crate) fn non_negative(name: impl Into<Param>, x: f64) -> Result<(), SimError> {
     if x.is_finite() && x >= 0.0 {
         Ok(())
     } else {
@@ -242,7 +243,7 @@ pub(crate) fn non_negative(name: &str, x: f64) -> Result<(), SimError> {
 }
 
 /// `x` must be a probability; the error names `name`.
-pub(crate) fn probability(name: &str, x: f64) -> Result<(), SimError> {
+pub(crate) fn probability(name: impl Into<Param>, x: f64) -> Result<(), SimError> {
     if (0.0..=1.0).contains(&x) {
         Ok(())
     } else {
@@ -251,7 +252,8 @@ pub(crate) fn probability(name: &str, x: f64) -> Result<(), SimError> {
 }
 
 /// Maximum speeds, cells per step: 1 to 20 each, at least one lane; the error names `name`.
-pub(crate) fn max_speeds(name: &str, v: &[u32]) -> Result<(), SimError> {
+pub(crate) fn max_speeds(name: impl Into<Param>, v: &[u32]) -> Result<(), SimError> {
+    let name = name.into();
     if v.is_empty() {
         return Err(SimError::invalid(name, "needs a value for each lane"));
     }
@@ -263,7 +265,7 @@ pub(crate) fn max_speeds(name: &str, v: &[u32]) -> Result<(), SimError> {
 
 /// Updates in `seconds` of updates of `dt` s, rounded up, at most [`MAX_STEPS`]; the error
 /// names `name`.
-fn steps(name: &str, seconds: f64, dt: f64) -> Result<u64, SimError> {
+fn steps(name: TrafficParam, seconds: f64, dt: f64) -> Result<u64, SimError> {
     // A hair of tolerance so that 12 s / 1 s is 12 steps, not 13, after rounding noise.
     let n = (seconds / dt - 1e-9).ceil().max(0.0);
     if n <= MAX_STEPS {
@@ -279,7 +281,7 @@ fn steps(name: &str, seconds: f64, dt: f64) -> Result<u64, SimError> {
 /// A road of `length` m must hold at most [`MAX_CELLS`] cells over all `lanes`; the error
 /// names `name`.
 pub(crate) fn road_cells(
-    name: &str,
+    name: impl Into<Param>,
     length: f64,
     cell_length: f64,
     lanes: usize,
@@ -299,46 +301,47 @@ pub(crate) fn road_cells(
 }
 
 impl TrafficConfig {
-    /// Check every key (errors name the key as `traffic.<key>`) and build the checked model.
+    /// Check every parameter (errors name it as a [`TrafficParam`] or [`Param::Class`]) and build
+    /// the checked model.
     /// Each class is resolved in the fleet library; the counts of updates and cells are
     /// bounded ([`MAX_STEPS`], [`MAX_CELLS`]) so that no input overflows or exhausts memory.
     pub fn validate(&self) -> Result<Traffic, SimError> {
         let c = self;
         if c.lanes == 0 || c.lanes > 8 {
             return Err(SimError::invalid(
-                "traffic.lanes",
+                TrafficParam::Lanes,
                 format!("must be 1 to 8, got {}", c.lanes),
             ));
         }
-        positive("traffic.cell_length", c.cell_length)?;
-        positive("traffic.time_step", c.time_step)?;
+        positive(TrafficParam::CellLength, c.cell_length)?;
+        positive(TrafficParam::TimeStep, c.time_step)?;
         if c.max_speed.len() != c.lanes {
             return Err(SimError::invalid(
-                "traffic.max_speed",
+                TrafficParam::MaxSpeed,
                 format!("needs one value per lane ({}), got {}", c.lanes, c.max_speed.len()),
             ));
         }
-        max_speeds("traffic.max_speed", &c.max_speed)?;
-        probability("traffic.slowdown", c.slowdown)?;
-        probability("traffic.lane_change", c.lane_change)?;
-        probability("traffic.keep_slow", c.keep_slow)?;
+        max_speeds(TrafficParam::MaxSpeed, &c.max_speed)?;
+        probability(TrafficParam::Slowdown, c.slowdown)?;
+        probability(TrafficParam::LaneChange, c.lane_change)?;
+        probability(TrafficParam::KeepSlow, c.keep_slow)?;
         match c.boundary {
             Boundary::Open => {
                 if c.flow.len() != c.lanes {
                     return Err(SimError::invalid(
-                        "traffic.flow",
+                        TrafficParam::Flow,
                         format!("needs one value per lane ({}), got {}", c.lanes, c.flow.len()),
                     ));
                 }
-                non_negative("traffic.min_headway", c.min_headway)?;
+                non_negative(TrafficParam::MinHeadway, c.min_headway)?;
                 // The entry admits at most one vehicle per lane and update: a larger flow only
                 // grows the queue (without bound, with a small enough min_headway).
                 let capacity = 3600.0 / c.time_step;
                 for &q in &c.flow {
-                    non_negative("traffic.flow", q)?;
+                    non_negative(TrafficParam::Flow, q)?;
                     if q > capacity {
                         return Err(SimError::invalid(
-                            "traffic.flow",
+                            TrafficParam::Flow,
                             format!(
                                 "{q} veh/h is more than one vehicle per update of {} s \
                                  ({capacity} veh/h), what a lane's entry admits",
@@ -348,7 +351,7 @@ impl TrafficConfig {
                     }
                     if q > 0.0 && 3600.0 / q <= c.min_headway {
                         return Err(SimError::invalid(
-                            "traffic.flow",
+                            TrafficParam::Flow,
                             format!(
                                 "{q} veh/h means a mean headway of {} s, not above min_headway = {} s",
                                 3600.0 / q,
@@ -358,13 +361,18 @@ impl TrafficConfig {
                     }
                 }
                 if c.flow.iter().all(|&q| q == 0.0) {
-                    return Err(SimError::invalid("traffic.flow", "all lanes are empty"));
+                    return Err(SimError::invalid(TrafficParam::Flow, "all lanes are empty"));
                 }
-                positive("traffic.upstream_length", c.upstream_length)?;
-                positive("traffic.downstream_length", c.downstream_length)?;
-                road_cells("traffic.upstream_length", c.upstream_length, c.cell_length, c.lanes)?;
+                positive(TrafficParam::UpstreamLength, c.upstream_length)?;
+                positive(TrafficParam::DownstreamLength, c.downstream_length)?;
                 road_cells(
-                    "traffic.downstream_length",
+                    TrafficParam::UpstreamLength,
+                    c.upstream_length,
+                    c.cell_length,
+                    c.lanes,
+                )?;
+                road_cells(
+                    TrafficParam::DownstreamLength,
                     c.downstream_length,
                     c.cell_length,
                     c.lanes,
@@ -373,29 +381,29 @@ impl TrafficConfig {
             Boundary::Ring => {
                 if c.density.len() != c.lanes {
                     return Err(SimError::invalid(
-                        "traffic.density",
+                        TrafficParam::Density,
                         format!("needs one value per lane ({}), got {}", c.lanes, c.density.len()),
                     ));
                 }
                 for &k in &c.density {
-                    non_negative("traffic.density", k)?;
+                    non_negative(TrafficParam::Density, k)?;
                 }
-                positive("traffic.ring_length", c.ring_length)?;
-                road_cells("traffic.ring_length", c.ring_length, c.cell_length, c.lanes)?;
+                positive(TrafficParam::RingLength, c.ring_length)?;
+                road_cells(TrafficParam::RingLength, c.ring_length, c.cell_length, c.lanes)?;
                 if c.ring_length < c.cell_length {
                     return Err(SimError::invalid(
-                        "traffic.ring_length",
+                        TrafficParam::RingLength,
                         format!("must hold at least one cell of {} m", c.cell_length),
                     ));
                 }
             }
         }
-        non_negative("traffic.warmup", c.warmup)?;
-        positive("traffic.duration", c.duration)?;
-        non_negative("traffic.max_wait", c.max_wait)?;
-        let warmup_steps = steps("traffic.warmup", c.warmup, c.time_step)?;
-        let window_steps = steps("traffic.duration", c.duration, c.time_step)?.max(1);
-        let max_wait_steps = steps("traffic.max_wait", c.max_wait, c.time_step)?;
+        non_negative(TrafficParam::Warmup, c.warmup)?;
+        positive(TrafficParam::Duration, c.duration)?;
+        non_negative(TrafficParam::MaxWait, c.max_wait)?;
+        let warmup_steps = steps(TrafficParam::Warmup, c.warmup, c.time_step)?;
+        let window_steps = steps(TrafficParam::Duration, c.duration, c.time_step)?.max(1);
+        let max_wait_steps = steps(TrafficParam::MaxWait, c.max_wait, c.time_step)?;
         let classes = self.classes()?;
         let traffic =
             Traffic { config: c.clone(), warmup_steps, window_steps, max_wait_steps, classes };
@@ -407,7 +415,7 @@ impl TrafficConfig {
                 // point: a huge density must give an error, not an overflow.)
                 if n * f64::from(traffic.max_cells()) > cells {
                     return Err(SimError::invalid(
-                        "traffic.density",
+                        TrafficParam::Density,
                         format!(
                             "lane {lane}: {k} veh/km of vehicles up to {} cells does not fit \
                              a ring of {cells} cells",
@@ -425,40 +433,43 @@ impl TrafficConfig {
     fn classes(&self) -> Result<Vec<Class>, SimError> {
         let c = self;
         if c.classes.is_empty() {
-            return Err(SimError::invalid("traffic.class", "needs at least one vehicle class"));
+            return Err(SimError::invalid(
+                TrafficParam::Classes,
+                "needs at least one vehicle class",
+            ));
         }
         let mut total = 0.0;
         for (i, k) in c.classes.iter().enumerate() {
-            non_negative(&format!("traffic.class[{i}].share"), k.share)?;
+            non_negative(Param::Class { class: i, field: ClassField::Share }, k.share)?;
             total += k.share;
         }
         if !(total > 0.0 && total.is_finite()) {
             return Err(SimError::invalid(
-                "traffic.class",
+                TrafficParam::Classes,
                 format!("the shares must add up to a positive finite number, got {total}"),
             ));
         }
         let mut classes = Vec::with_capacity(c.classes.len());
         let mut acc = 0.0;
         for (i, k) in c.classes.iter().enumerate() {
-            let ty = fleet::lookup(&k.name, &format!("traffic.class[{i}].name"))?;
+            let ty = fleet::lookup(&k.name, Param::Class { class: i, field: ClassField::Type })?;
             let length = k.length.unwrap_or(ty.length);
             let front_overhang = k.front_overhang.unwrap_or(ty.front_overhang);
-            let key = |field: &str| format!("traffic.class[{i}].{field}");
-            positive(&key("length"), length)?;
+            let key = |field| Param::Class { class: i, field };
+            positive(key(ClassField::Length), length)?;
             if length > MAX_VEHICLE_LENGTH {
                 return Err(SimError::invalid(
-                    key("length"),
+                    key(ClassField::Length),
                     format!("{length} m is longer than {MAX_VEHICLE_LENGTH} m"),
                 ));
             }
-            non_negative(&key("front_overhang"), front_overhang)?;
+            non_negative(key(ClassField::FrontOverhang), front_overhang)?;
             // The body must hold the axles: else the automaton would let the next vehicle
             // stand on axles that stick out behind this one's cells.
             let wheelbase = ty.params.axles.iter().map(|a| a.position).fold(0.0, f64::max);
             if length < front_overhang + wheelbase {
                 return Err(SimError::invalid(
-                    key("length"),
+                    key(ClassField::Length),
                     format!(
                         "{length} m does not hold a `{}`: its front overhang {front_overhang} m \
                          and axles over {wheelbase} m need at least {} m",

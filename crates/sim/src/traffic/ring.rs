@@ -7,6 +7,7 @@ use rand::{Rng, RngExt};
 use super::ca::Automaton;
 use super::config::{max_speeds, probability};
 use crate::SimError;
+use crate::error::{RingParam, TrafficParam};
 
 /// Most cells of a diagram's ring, all lanes together (10⁶; the diagram uses 2000):
 /// each density point runs on its own ring, several at once.
@@ -33,7 +34,7 @@ pub fn place_on_ring<R: Rng + ?Sized>(
     let cells = ca.cells();
     if used > cells {
         return Err(SimError::invalid(
-            "traffic.density",
+            TrafficParam::Density,
             format!(
                 "{} vehicles covering {used} cells do not fit a ring of {cells} cells",
                 lengths.len()
@@ -85,11 +86,11 @@ pub struct RingRoad {
 impl RingRoad {
     /// Check the parameters (errors name the command-line option).
     pub fn validate(&self) -> Result<(), SimError> {
-        max_speeds("vmax", &self.max_speed)?;
+        max_speeds(TrafficParam::MaxSpeed, &self.max_speed)?;
         let lanes = self.max_speed.len();
         if self.cells < 2 || self.cells > MAX_RING_CELLS / lanes {
             return Err(SimError::invalid(
-                "cells",
+                RingParam::Cells,
                 format!(
                     "must be 2 to {} per lane with {lanes} lane(s), got {}",
                     MAX_RING_CELLS / lanes,
@@ -97,8 +98,8 @@ impl RingRoad {
                 ),
             ));
         }
-        probability("slowdown", self.slowdown)?;
-        probability("lane-change", self.lane_change)
+        probability(TrafficParam::Slowdown, self.slowdown)?;
+        probability(TrafficParam::LaneChange, self.lane_change)
     }
 
     /// A ring holding `per_lane` one-cell vehicles in each lane, placed at random, at rest.
@@ -151,13 +152,13 @@ impl RingRoad {
     ) -> Result<f64, SimError> {
         if steps == 0 || steps > MAX_RING_STEPS {
             return Err(SimError::invalid(
-                "steps",
+                RingParam::Steps,
                 format!("must be 1 to {MAX_RING_STEPS}, got {steps}"),
             ));
         }
         if warmup > MAX_RING_STEPS {
             return Err(SimError::invalid(
-                "warmup",
+                RingParam::Warmup,
                 format!("must be at most {MAX_RING_STEPS}, got {warmup}"),
             ));
         }
@@ -187,12 +188,15 @@ pub struct FlowPoint {
 /// most [`MAX_DIAGRAM_POINTS`] of them (errors name `step`).
 pub fn density_grid(from: f64, to: f64, step: f64) -> Result<Vec<f64>, SimError> {
     if !(step.is_finite() && step > 0.0) {
-        return Err(SimError::invalid("step", format!("must be positive, got {step}")));
+        return Err(SimError::invalid(
+            RingParam::DensityStep,
+            format!("must be positive, got {step}"),
+        ));
     }
     let n = ((to - from) / step + 1e-9).floor();
     if !(n >= 0.0 && n < MAX_DIAGRAM_POINTS as f64) {
         return Err(SimError::invalid(
-            "step",
+            RingParam::DensityStep,
             format!(
                 "{step} from {from} to {to} gives {} points; at most {MAX_DIAGRAM_POINTS}",
                 n + 1.0

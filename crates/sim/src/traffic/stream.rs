@@ -9,6 +9,7 @@ use super::ca::{Automaton, CaVehicle};
 use super::config::{Boundary, Traffic};
 use super::window::{Arrivals, Geometry, build};
 use crate::SimError;
+use crate::error::TrafficParam;
 
 /// The open road of a [`Traffic`] model, advanced one update at a time.
 pub struct RoadStream<'a> {
@@ -32,7 +33,7 @@ impl<'a> RoadStream<'a> {
     ) -> Result<Self, SimError> {
         if traffic.config.boundary != Boundary::Open {
             return Err(SimError::invalid(
-                "traffic.boundary",
+                TrafficParam::Boundary,
                 "the static screening runs on the open road, not the ring (set boundary = \
                  \"open\")",
             ));

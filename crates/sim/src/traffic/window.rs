@@ -10,6 +10,7 @@ use rand::{Rng, RngExt};
 use super::ca::{Automaton, CaVehicle};
 use super::config::{Boundary, Traffic, WindowStart, road_cells};
 use super::ring::place_on_ring;
+use crate::error::{DeckParam, SolverParam, TrafficParam};
 use crate::{SimError, Trajectory};
 
 /// A vehicle of a sample.
@@ -110,11 +111,11 @@ pub(super) fn build<R: Rng + ?Sized>(
 ) -> Result<(Automaton, Geometry), SimError> {
     let c = &traffic.config;
     if !(span.is_finite() && span > 0.0) {
-        return Err(SimError::invalid("bridge.span", format!("must be positive, got {span}")));
+        return Err(SimError::invalid(DeckParam::Span, format!("must be positive, got {span}")));
     }
     if !(approach.is_finite() && approach >= 0.0) {
         return Err(SimError::invalid(
-            "approach_length",
+            SolverParam::ApproachLength,
             format!("must be non-negative, got {approach}"),
         ));
     }
@@ -129,27 +130,27 @@ pub(super) fn build<R: Rng + ?Sized>(
             let need_up = approach + 2.0 * vmax * lc + longest;
             if c.upstream_length < need_up {
                 return Err(SimError::invalid(
-                    "traffic.upstream_length",
+                    TrafficParam::UpstreamLength,
                     format!("must be at least {need_up} m (approach, two updates and a vehicle)"),
                 ));
             }
             let need_down = 2.0 * vmax * lc + longest;
             if c.downstream_length < need_down {
                 return Err(SimError::invalid(
-                    "traffic.downstream_length",
+                    TrafficParam::DownstreamLength,
                     format!("must be at least {need_down} m (two updates and a vehicle)"),
                 ));
             }
             let length = c.upstream_length + span + c.downstream_length;
-            road_cells("bridge.span", span, lc, c.lanes)?;
-            road_cells("traffic.upstream_length", length, lc, c.lanes)?;
+            road_cells(DeckParam::Span, span, lc, c.lanes)?;
+            road_cells(TrafficParam::UpstreamLength, length, lc, c.lanes)?;
             let cells = (length / lc).ceil() as usize;
             // The road must fill before a window can be steady: one crossing at the slowest
             // lane's top speed is the least warm-up.
             let fill = cells as f64 * lc / (vmin * lc / c.time_step);
             if c.warmup < fill {
                 return Err(SimError::invalid(
-                    "traffic.warmup",
+                    TrafficParam::Warmup,
                     format!("must be at least {fill} s, the time to drive the {length} m road"),
                 ));
             }
@@ -163,7 +164,7 @@ pub(super) fn build<R: Rng + ?Sized>(
             let need = 2.0 * (approach + span + longest + reach);
             if ring < need {
                 return Err(SimError::invalid(
-                    "traffic.ring_length",
+                    TrafficParam::RingLength,
                     format!(
                         "must be at least {need} m so that no vehicle meets the bridge twice in a \
                          window"
@@ -323,7 +324,7 @@ fn sample_window_with(
         }
         if held > MAX_HELD {
             return Err(SimError::invalid(
-                "traffic.duration",
+                TrafficParam::Duration,
                 format!(
                     "a window of {} updates holds more than {MAX_HELD} vehicle positions; \
                      shorten the window or lighten the traffic",
@@ -335,7 +336,7 @@ fn sample_window_with(
             let t0 = buffer[1].0;
             if t0 > last_start {
                 return Err(SimError::invalid(
-                    "traffic.window_start",
+                    TrafficParam::WindowStart,
                     format!(
                         "no window met window_start = \"{}\" with min_vehicles = {} within \
                          max_wait = {} s after the warm-up (traffic too dense or too sparse)",

@@ -5,6 +5,7 @@
 
 use daf_sim::bridge::BridgeConfig;
 use daf_sim::coupling::{SolverOptions, simulate};
+use daf_sim::error::{DeckParam, Param};
 use daf_sim::integrate::Integrator;
 use daf_sim::loads::MovingForce;
 use daf_sim::response::daf_measures;
@@ -292,20 +293,27 @@ fn a_wheel_off_the_deck_is_refused() {
     let mut v: Vec<Box<dyn Vehicle>> =
         vec![Box::new(MovingForce::new(1e5, tr, 0).with_lateral(LateralPath::fixed(6.0)))];
     let opts = SolverOptions { dt: 1e-3, duration: 0.5, ..Default::default() };
-    let e = simulate(&g, &mut v, &SmoothRoad, &opts, &[0.5]).unwrap_err().to_string();
-    assert!(e.contains("bridge.lanes") && e.contains("off the deck"), "{e}");
+    let e = simulate(&g, &mut v, &SmoothRoad, &opts, &[0.5]).unwrap_err();
+    assert_eq!(e.param(), Some(&DeckParam::LaneCentres.into()), "{e}");
+    assert!(e.to_string().contains("off the deck"), "{e}");
 }
 
 #[test]
-fn invalid_grillage_values_name_their_key() {
+fn invalid_grillage_values_name_their_parameter() {
     for (p, key) in [
-        (GrillageParams { girders: 0, ..Default::default() }, "bridge.girders"),
-        (GrillageParams { girder_spacing: 0.0, ..Default::default() }, "bridge.girder_spacing"),
-        (GrillageParams { width: 5.0, ..Default::default() }, "bridge.width"),
-        (GrillageParams { diaphragms: vec![1.2], ..Default::default() }, "bridge.diaphragms[0]"),
-        (GrillageParams { poisson_ratio: 0.7, ..Default::default() }, "bridge.poisson_ratio"),
+        (GrillageParams { girders: 0, ..Default::default() }, DeckParam::Girders.into()),
+        (
+            GrillageParams { girder_spacing: 0.0, ..Default::default() },
+            DeckParam::GirderSpacing.into(),
+        ),
+        (GrillageParams { width: 5.0, ..Default::default() }, DeckParam::Width.into()),
+        (GrillageParams { diaphragms: vec![1.2], ..Default::default() }, Param::Diaphragm(0)),
+        (
+            GrillageParams { poisson_ratio: 0.7, ..Default::default() },
+            DeckParam::PoissonRatio.into(),
+        ),
     ] {
-        let e = p.build().unwrap_err().to_string();
-        assert!(e.contains(key), "{key}: {e}");
+        let e = p.build().unwrap_err();
+        assert_eq!(e.param(), Some(&key), "{key:?}: {e}");
     }
 }

@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 
 use daf_sim::Trajectory;
+use daf_sim::error::{ClassField, DeckParam, Param, RingParam, TrafficParam};
 use daf_sim::traffic::{
     Automaton, Boundary, CaVehicle, RingRoad, TrafficConfig, VehicleClass, WindowStart,
     place_on_ring, sample_window,
@@ -450,15 +451,17 @@ fn classes_are_tied_to_the_fleet() {
         share: 1.0,
         front_overhang: None,
     };
-    let e = with(class("truck_9", None)).validate().unwrap_err().to_string();
-    assert!(e.contains("traffic.class[0].name") && e.contains("truck_9"), "{e}");
+    let e = with(class("truck_9", None)).validate().unwrap_err();
+    assert_eq!(e.param(), Some(&Param::Class { class: 0, field: ClassField::Type }), "{e}");
+    assert!(e.to_string().contains("truck_9"), "{e}");
     let t5 = daf_sim::fleet::find("truck_5").unwrap();
     let k = &with(class("truck_5", None)).validate().unwrap().classes[0];
     assert_eq!((k.length, k.front_overhang), (t5.length, t5.front_overhang));
     // 8 m cannot hold a 5-axle articulated vehicle (axles over 12.8 m): refused, not allowed to
     // occupy 2 cells with its axles overlapping the next vehicle's.
-    let e = with(class("truck_5", Some(8.0))).validate().unwrap_err().to_string();
-    assert!(e.contains("traffic.class[0].length") && e.contains("truck_5"), "{e}");
+    let e = with(class("truck_5", Some(8.0))).validate().unwrap_err();
+    assert_eq!(e.param(), Some(&Param::Class { class: 0, field: ClassField::Length }), "{e}");
+    assert!(e.to_string().contains("truck_5"), "{e}");
     let wheelbase = t5.params.axles.last().unwrap().position;
     let exact = t5.front_overhang + wheelbase;
     assert!(with(class("truck_5", Some(exact))).validate().is_ok());
@@ -470,61 +473,65 @@ fn classes_are_tied_to_the_fleet() {
 
 /// Bad keys are refused with the key's name.
 #[test]
-fn bad_configuration_names_the_key() {
-    let bad = |c: TrafficConfig| c.validate().unwrap_err().to_string();
-    assert!(
-        bad(TrafficConfig { max_speed: vec![3, 4], ..Default::default() })
-            .contains("traffic.max_speed")
-    );
-    assert!(
-        bad(TrafficConfig { slowdown: 1.5, ..Default::default() }).contains("traffic.slowdown")
-    );
-    assert!(
-        bad(TrafficConfig { flow: vec![600.0, -1.0, 0.0], ..Default::default() })
-            .contains("traffic.flow")
-    );
+fn bad_configuration_names_the_parameter() {
+    let bad = |c: TrafficConfig| c.validate().unwrap_err().param().cloned().unwrap();
+    let max_speed = TrafficConfig { max_speed: vec![3, 4], ..Default::default() };
+    assert_eq!(bad(max_speed), TrafficParam::MaxSpeed.into());
+    let slowdown = TrafficConfig { slowdown: 1.5, ..Default::default() };
+    assert_eq!(bad(slowdown), TrafficParam::Slowdown.into());
+    let flow = TrafficConfig { flow: vec![600.0, -1.0, 0.0], ..Default::default() };
+    assert_eq!(bad(flow), TrafficParam::Flow.into());
     let class = VehicleClass {
         name: "truck_2".into(),
         length: Some(-1.0),
         share: 1.0,
         front_overhang: None,
     };
-    assert!(
-        bad(TrafficConfig { classes: vec![class], ..Default::default() })
-            .contains("traffic.class[0].length")
+    assert_eq!(
+        bad(TrafficConfig { classes: vec![class], ..Default::default() }),
+        Param::Class { class: 0, field: ClassField::Length }
     );
     let short = TrafficConfig { warmup: 10.0, ..Default::default() }.validate().unwrap();
     let e = sample_window(&short, 30.0, 25.0, &mut rng(1, 1)).unwrap_err();
-    assert!(e.to_string().contains("traffic.warmup") && e.is_bad_input());
+    assert!(e.param() == Some(&TrafficParam::Warmup.into()) && e.is_bad_input());
 }
 
 /// Values that would overflow a step or cell count, or exhaust memory, are errors naming the
 /// key (review 1d), not panics or aborts.
 #[test]
 fn huge_values_are_errors_not_panics() {
-    let bad = |c: TrafficConfig, key: &str| {
+    let bad = |c: TrafficConfig, key: Param| {
         let e = c.validate().unwrap_err();
-        assert!(e.is_bad_input() && e.to_string().contains(key), "{key}: {e}");
+        assert!(e.is_bad_input() && e.param() == Some(&key), "{key:?}: {e}");
     };
-    bad(TrafficConfig { max_wait: 1e300, ..Default::default() }, "traffic.max_wait");
-    bad(TrafficConfig { duration: 1e300, ..Default::default() }, "traffic.duration");
-    bad(TrafficConfig { duration: 1e12, ..Default::default() }, "traffic.duration");
-    bad(TrafficConfig { warmup: 1e300, ..Default::default() }, "traffic.warmup");
+    bad(TrafficConfig { max_wait: 1e300, ..Default::default() }, TrafficParam::MaxWait.into());
+    bad(TrafficConfig { duration: 1e300, ..Default::default() }, TrafficParam::Duration.into());
+    bad(TrafficConfig { duration: 1e12, ..Default::default() }, TrafficParam::Duration.into());
+    bad(TrafficConfig { warmup: 1e300, ..Default::default() }, TrafficParam::Warmup.into());
     // 1e-300 s updates: the default warm-up alone would be 3e302 of them.
-    bad(TrafficConfig { time_step: 1e-300, ..Default::default() }, "traffic.warmup");
-    bad(TrafficConfig { upstream_length: 1e15, ..Default::default() }, "traffic.upstream_length");
+    bad(TrafficConfig { time_step: 1e-300, ..Default::default() }, TrafficParam::Warmup.into());
+    bad(
+        TrafficConfig { upstream_length: 1e15, ..Default::default() },
+        TrafficParam::UpstreamLength.into(),
+    );
     bad(
         TrafficConfig { downstream_length: 1e15, ..Default::default() },
-        "traffic.downstream_length",
+        TrafficParam::DownstreamLength.into(),
     );
-    bad(TrafficConfig { cell_length: 1e-300, ..Default::default() }, "traffic.upstream_length");
+    bad(
+        TrafficConfig { cell_length: 1e-300, ..Default::default() },
+        TrafficParam::UpstreamLength.into(),
+    );
     let ring = TrafficConfig { boundary: Boundary::Ring, ..Default::default() };
-    bad(TrafficConfig { ring_length: 1e15, ..ring.clone() }, "traffic.ring_length");
-    bad(TrafficConfig { density: vec![1e300, 1.0, 1.0], ..ring.clone() }, "traffic.density");
+    bad(TrafficConfig { ring_length: 1e15, ..ring.clone() }, TrafficParam::RingLength.into());
+    bad(
+        TrafficConfig { density: vec![1e300, 1.0, 1.0], ..ring.clone() },
+        TrafficParam::Density.into(),
+    );
     // Flow beyond one arrival per update would only grow the entry queue.
     bad(
         TrafficConfig { flow: vec![1e12, 300.0, 100.0], min_headway: 0.0, ..Default::default() },
-        "traffic.flow",
+        TrafficParam::Flow.into(),
     );
     let long = VehicleClass {
         name: "truck_2".into(),
@@ -532,26 +539,32 @@ fn huge_values_are_errors_not_panics() {
         share: 1.0,
         front_overhang: None,
     };
-    bad(TrafficConfig { classes: vec![long], ..Default::default() }, "traffic.class[0].length");
+    bad(
+        TrafficConfig { classes: vec![long], ..Default::default() },
+        Param::Class { class: 0, field: ClassField::Length },
+    );
     let shares = VehicleClass {
         name: "truck_2".into(),
         length: None,
         share: f64::MAX,
         front_overhang: None,
     };
-    bad(TrafficConfig { classes: vec![shares.clone(), shares], ..Default::default() }, "share");
+    bad(
+        TrafficConfig { classes: vec![shares.clone(), shares], ..Default::default() },
+        TrafficParam::Classes.into(),
+    );
     // The bridge span comes from elsewhere (the study's bridge, `daf traffic run`'s file).
     let t = paper_traffic();
     let e = sample_window(&t, 1e15, 25.0, &mut rng(1, 1)).unwrap_err();
-    assert!(e.to_string().contains("bridge.span"), "{e}");
+    assert_eq!(e.param(), Some(&DeckParam::Span.into()), "{e}");
     // The diagram's grid and ring.
     let e = daf_sim::traffic::density_grid(0.02, 0.9, 1e-12).unwrap_err();
-    assert!(e.to_string().contains("`step`"), "{e}");
+    assert_eq!(e.param(), Some(&RingParam::DensityStep.into()), "{e}");
     assert_eq!(daf_sim::traffic::density_grid(0.02, 0.9, 0.02).unwrap().len(), 45);
     let road = RingRoad { cells: usize::MAX, ..one_lane(10, 5, 0.25) };
-    assert!(road.validate().unwrap_err().to_string().contains("`cells`"));
+    assert_eq!(road.validate().unwrap_err().param(), Some(&RingParam::Cells.into()));
     let e = one_lane(100, 5, 0.25).flow(10, u64::MAX, 10, &mut rng(1, 1)).unwrap_err();
-    assert!(e.to_string().contains("`warmup`"), "{e}");
+    assert_eq!(e.param(), Some(&RingParam::Warmup.into()), "{e}");
 }
 
 proptest! {
@@ -591,7 +604,7 @@ proptest! {
         let s = match sample_window(&t, span, approach, &mut rng(seed, 0)) {
             Ok(s) => s,
             Err(e) => {
-                prop_assert!(e.to_string().contains("traffic.window_start"), "{e}");
+                prop_assert!(e.param() == Some(&TrafficParam::WindowStart.into()), "{e}");
                 return Ok(());
             }
         };

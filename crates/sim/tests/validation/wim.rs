@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use daf_sim::Trajectory;
+use daf_sim::error::TrafficParam;
 use daf_sim::traffic::WindowStart;
 use daf_sim::traffic::wim::{
     ReadOptions, WimFormat, WimSet, WimSource, WimSourceOptions, WindowChoice, castor, parse,
@@ -188,21 +189,25 @@ fn windows_are_drawn_by_seed_or_taken_in_turn() {
         assert_eq!(pick(0, WindowChoice::Sequential, k), k);
     }
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let e = src.window(WindowChoice::Sequential, 4, &mut rng).unwrap_err().to_string();
-    assert!(e.contains("study.samples") && e.contains("4 window"), "{e}");
+    let e = src.window(WindowChoice::Sequential, 4, &mut rng).unwrap_err();
+    assert_eq!(e.param(), Some(&TrafficParam::Sample.into()), "{e}");
+    assert!(e.to_string().contains("4 window"), "{e}");
     // "immediate" windows may start with vehicles already on the approach: one per arrival.
     let o = WimSourceOptions { window_start: WindowStart::Immediate, ..options() };
     assert_eq!(WimSource::new(&set, &o).unwrap().windows(), 6);
     // Windows too short for the leader to reach the deck (25 m at ≥ 19 m/s: ≥ 1 s) are not
     // offered; two vehicles on the deck are asked of only the first two windows.
     let o = WimSourceOptions { duration: 0.5, ..options() };
-    assert!(WimSource::new(&set, &o).unwrap_err().to_string().contains("traffic.wim.file"));
+    let e = WimSource::new(&set, &o).unwrap_err();
+    assert_eq!(e.param(), Some(&TrafficParam::Record.into()), "{e}");
     let o = WimSourceOptions { min_vehicles: 2, ..options() };
     assert_eq!(WimSource::new(&set, &o).unwrap().windows(), 2);
-    // A lane the deck does not have is refused, naming the key and the line.
+    // A lane the deck does not have is refused, naming the parameter and the line.
     let o = WimSourceOptions { lanes: 2, ..options() };
-    let e = WimSource::new(&set, &o).unwrap_err().to_string();
-    assert!(e.contains("traffic.lanes") && e.contains("line 8") && e.contains("lane 3"), "{e}");
+    let e = WimSource::new(&set, &o).unwrap_err();
+    assert_eq!(e.param(), Some(&TrafficParam::Lanes.into()), "{e}");
+    let e = e.to_string();
+    assert!(e.contains("line 8") && e.contains("lane 3"), "{e}");
 }
 
 #[test]

@@ -13,6 +13,7 @@
 use super::DAY_S;
 use super::windows::WimSource;
 use crate::SimError;
+use crate::error::{ScreeningParam, TrafficParam};
 use crate::interface::Trajectory;
 use crate::screening::{FeedVehicle, VehicleFeed};
 
@@ -78,12 +79,12 @@ impl WimSource {
         let (_, days) = self.calendar();
         if day >= days {
             return Err(SimError::invalid(
-                "screening.days",
+                ScreeningParam::Days,
                 format!("day {day}: the record holds {days} day(s)"),
             ));
         }
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(SimError::invalid("traffic.time_step", "must be positive"));
+            return Err(SimError::invalid(TrafficParam::TimeStep, "must be positive"));
         }
         // Long enough before midnight for a vehicle on the deck at midnight to have been
         // followed from before the approach.
@@ -177,8 +178,8 @@ mod tests {
         assert_eq!(src.calendar(), (1, 4));
         assert_eq!(src.len(), 2);
         assert_eq!(src.day_start_s(2), 3.0 * DAY_S);
-        let e = src.day_feed(4, 1.0).err().unwrap().to_string();
-        assert!(e.contains("screening.days"), "{e}");
+        let e = src.day_feed(4, 1.0).err().unwrap();
+        assert_eq!(e.param(), Some(&ScreeningParam::Days.into()), "{e}");
         // Study day 2: the second vehicle, its front axle at the left support
         // 100.5 s after midnight, seen at every update from before the approach to after the
         // deck at x = v (t − t_arrival).

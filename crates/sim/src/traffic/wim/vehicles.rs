@@ -142,7 +142,7 @@ mod tests {
             }
             assert!(rel(p.pitch_inertia, ty.params.pitch_inertia) < 1e-12, "{}", ty.name);
             assert!(rel(p.roll_inertia, ty.params.roll_inertia) < 1e-12, "{}", ty.name);
-            p.validate(ty.name).unwrap();
+            p.validate(&crate::error::VehicleRef::Type(ty.name.into())).unwrap();
             // Without a recorded length the type's overhangs give the same box.
             let r = WimRecord { length_m: None, ..record_of(ty) };
             let (q, _) = record_params(&r).unwrap();

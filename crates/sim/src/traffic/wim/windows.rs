@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 use super::vehicles::record_params;
 use super::{Rejected, WimRecord, WimSet};
 use crate::SimError;
+use crate::error::{DeckParam, Param, Reason, SolverParam, TrafficParam, VehicleRef};
 use crate::interface::Trajectory;
 use crate::traffic::config::WindowStart;
 use crate::vehicle::{RigidBodyParams, RigidBodyVehicle};
@@ -156,8 +157,8 @@ pub struct WimWindowVehicle {
 impl WimWindowVehicle {
     /// The vehicle, at rest on its trajectory.
     pub fn build(&self) -> Result<RigidBodyVehicle, SimError> {
-        let key = format!("traffic.wim line {}", self.line);
-        RigidBodyVehicle::with_key(&self.params, self.trajectory.clone(), self.lane, &key)
+        let vehicle = VehicleRef::RecordLine(self.line);
+        RigidBodyVehicle::with_ref(&self.params, self.trajectory.clone(), self.lane, vehicle)
     }
 }
 
@@ -178,20 +179,20 @@ impl WimSource {
     /// Build the source: every record of `options.direction` becomes a vehicle or is counted as
     /// one the fleet cannot represent; the windows are found (errors name the key).
     pub fn new(set: &WimSet, o: &WimSourceOptions) -> Result<Self, SimError> {
-        let positive = |name: &str, x: f64| {
+        let positive = |name: Param, x: f64| {
             if x.is_finite() && x > 0.0 {
                 Ok(())
             } else {
                 Err(SimError::invalid(name, format!("must be positive, got {x}")))
             }
         };
-        positive("bridge.span", o.span)?;
-        positive("traffic.duration", o.duration)?;
+        positive(DeckParam::Span.into(), o.span)?;
+        positive(TrafficParam::Duration.into(), o.duration)?;
         if !(o.approach.is_finite() && o.approach >= 0.0) {
-            return Err(SimError::invalid("approach_length", "must be non-negative"));
+            return Err(SimError::invalid(SolverParam::ApproachLength, "must be non-negative"));
         }
         if !o.centre_transverse_m.is_finite() {
-            return Err(SimError::invalid("traffic.wim.centre_transverse", "must be finite"));
+            return Err(SimError::invalid(TrafficParam::CentreTransverse, "must be finite"));
         }
         let mut counts = SourceCounts {
             records: set.records.len(),
@@ -206,7 +207,7 @@ impl WimSource {
             }
             if r.lane >= o.lanes {
                 return Err(SimError::invalid(
-                    "traffic.lanes",
+                    TrafficParam::Lanes,
                     format!(
                         "{} line {}: a vehicle in lane {} of direction {}, but the deck has {} \
                          lane(s)",
@@ -251,7 +252,7 @@ impl WimSource {
         src.counts.windows = src.starts.len();
         if src.starts.is_empty() {
             return Err(SimError::invalid(
-                "traffic.wim.file",
+                TrafficParam::Record,
                 format!(
                     "{}: no window of {} s puts {} vehicle(s) of direction {} on the deck \
                      (window_start = \"{}\"; {} vehicles represented)",
@@ -332,11 +333,12 @@ impl WimSource {
             WindowChoice::Sequential if sample < n => sample,
             WindowChoice::Sequential => {
                 return Err(SimError::invalid(
-                    "study.samples",
-                    format!(
-                        "sample {sample}: the record has {n} window(s) and \
-                         traffic.wim.windows = \"sequential\" takes each once"
-                    ),
+                    TrafficParam::Sample,
+                    Reason::new(vec![
+                        format!("sample {sample}: the record has {n} window(s) and ").into(),
+                        Param::Traffic(TrafficParam::WindowChoice).into(),
+                        " = \"sequential\" takes each once".into(),
+                    ]),
                 ));
             }
         };
