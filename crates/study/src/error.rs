@@ -19,15 +19,35 @@ pub enum StudyError {
     /// permissions); the text names the file.
     #[error("{0}")]
     Io(String),
-    /// The physics failed.
+    /// The physics failed (a bad parameter of the physics is a [`StudyError::Scenario`] naming
+    /// its key: see [`crate::keys`]).
     #[error(transparent)]
-    Sim(#[from] daf_sim::SimError),
+    Sim(daf_sim::SimError),
     /// The statistics failed.
     #[error(transparent)]
     Evt(#[from] daf_evt::EvtError),
 }
 
+impl From<daf_sim::SimError> for StudyError {
+    /// A bad physical parameter becomes an error about the scenario key that sets it; every
+    /// other physics error is kept as it is.
+    fn from(e: daf_sim::SimError) -> Self {
+        match e {
+            daf_sim::SimError::InvalidParameter { param, reason } => StudyError::Scenario {
+                key: crate::keys::key(&param),
+                reason: reason.render(&crate::keys::ScenarioKeys),
+            },
+            other => StudyError::Sim(other),
+        }
+    }
+}
+
 impl StudyError {
+    /// A scenario error about `key`.
+    pub fn scenario(key: impl Into<String>, reason: impl Into<String>) -> Self {
+        StudyError::Scenario { key: key.into(), reason: reason.into() }
+    }
+
     /// True when the error is the user's input (exit code 2).
     pub fn is_bad_input(&self) -> bool {
         match self {

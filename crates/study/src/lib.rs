@@ -54,6 +54,7 @@ pub mod deck;
 pub mod error;
 pub mod fits;
 pub mod fleet_config;
+pub mod keys;
 pub mod manifest;
 pub mod merge;
 pub mod pass;

@@ -264,7 +264,7 @@ pub fn run_pass(scenario: &PassScenario, base_dir: &Path) -> Result<PassResult, 
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            let veh = v.build(&format!("vehicle[{i}]"))?;
+            let veh = v.build(i)?;
             let y = scenario.lateral.get(i).copied().unwrap_or(0.0);
             if y == 0.0 {
                 return Ok(veh);

@@ -228,9 +228,12 @@ impl StudyContext {
             .classes
             .iter()
             .enumerate()
-            .map(|(i, c)| daf_sim::fleet::lookup(&c.name, &format!("traffic.class[{i}].name")))
+            .map(|(i, c)| {
+                let field = daf_sim::error::ClassField::Type;
+                daf_sim::fleet::lookup(&c.name, daf_sim::error::Param::Class { class: i, field })
+            })
             .collect::<Result<Vec<_>, _>>()?;
-        sc.fleet.gvw.validate("fleet.gvw")?;
+        sc.fleet.gvw.validate()?;
         let wim = match sc.traffic.source {
             TrafficSource::Wim => Some(wim_source(sc, bridge.length())?),
             TrafficSource::Automaton => None,
@@ -728,7 +731,7 @@ mod tests {
 
     fn truck(name: &str, speed: f64, entry_time: f64) -> Box<dyn Vehicle> {
         let t = Trajectory::Constant { speed, entry_time };
-        Box::new(daf_sim::fleet::lookup(name, "test").unwrap().build(t, 0).unwrap())
+        Box::new(daf_sim::fleet::find(name).unwrap().build(t, 0).unwrap())
     }
 
     /// At constant speed the last axle leaves a deck of length L at `entry + (L + rear)/v`
@@ -746,7 +749,7 @@ mod tests {
         // A vehicle that stands still on the deck is followed at most MAX_OVERRUN_S past the
         // window.
         let stopped = Box::new(
-            daf_sim::fleet::lookup("truck_2", "test")
+            daf_sim::fleet::find("truck_2")
                 .unwrap()
                 .build(Trajectory::Sampled { t: vec![0.0, 1.0], x: vec![10.0, 10.0] }, 0)
                 .unwrap(),

@@ -5,7 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use daf_sim::SimError;
+use crate::error::StudyError;
 use daf_sim::roughness::{
     DEFAULT_N_MAX, DEFAULT_N_MIN, MAX_LANES, ProfileGenerator, ProfileSpec, RoughnessClass,
     Spectrum, TrackLayout, TrackModel,
@@ -91,10 +91,10 @@ impl RoughnessConfig {
     }
 
     /// The generation spec, or `None` for a smooth road or a profile file. Errors name the key.
-    pub fn spec(&self) -> Result<Option<ProfileSpec>, SimError> {
+    pub fn spec(&self) -> Result<Option<ProfileSpec>, StudyError> {
         if self.profile.is_some() {
             if !self.class.trim().eq_ignore_ascii_case("none") {
-                return Err(SimError::invalid(
+                return Err(StudyError::scenario(
                     "roughness.profile",
                     "give either `profile` or `class`, not both",
                 ));
@@ -107,17 +107,17 @@ impl RoughnessConfig {
         }
         let gd_n0 = if c.eq_ignore_ascii_case("custom") {
             self.gd_n0.ok_or_else(|| {
-                SimError::invalid("roughness.gd_n0", "is required with class = \"custom\" (m³)")
+                StudyError::scenario("roughness.gd_n0", "is required with class = \"custom\" (m³)")
             })?
         } else {
             let class = RoughnessClass::parse(c).ok_or_else(|| {
-                SimError::invalid(
+                StudyError::scenario(
                     "roughness.class",
                     format!("`{c}` is not one of none, A … H, custom"),
                 )
             })?;
             if self.gd_n0.is_some() {
-                return Err(SimError::invalid(
+                return Err(StudyError::scenario(
                     "roughness.gd_n0",
                     "applies only with class = \"custom\"",
                 ));
@@ -125,10 +125,10 @@ impl RoughnessConfig {
             class.gd_n0()
         };
         if !(self.lane_width.is_finite() && self.lane_width > 0.0) {
-            return Err(SimError::invalid("roughness.lane_width", "must be positive (m)"));
+            return Err(StudyError::scenario("roughness.lane_width", "must be positive (m)"));
         }
         if !(self.wheel_gauge.is_finite() && self.wheel_gauge > 0.0) {
-            return Err(SimError::invalid("roughness.wheel_gauge", "must be positive (m)"));
+            return Err(StudyError::scenario("roughness.wheel_gauge", "must be positive (m)"));
         }
         let spec = ProfileSpec {
             spectrum: Spectrum {

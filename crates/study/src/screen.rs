@@ -413,7 +413,8 @@ pub fn event_vehicles(
         let t: Vec<f64> = v.t.iter().map(|t| t - t0).collect();
         let tr = Trajectory::Monotone { t, x: v.x.clone() };
         let params = ty.params.with_gvw_factor(v.gvw_factor);
-        let veh = daf_sim::vehicle::RigidBodyVehicle::with_key(&params, tr, v.lane, ty.name)?;
+        let vref = daf_sim::error::VehicleRef::Type(ty.name.to_string());
+        let veh = daf_sim::vehicle::RigidBodyVehicle::with_ref(&params, tr, v.lane, vref)?;
         out.push(Box::new(veh.with_lateral(LateralPath::in_lane(v.lane, ctx.lanes[v.lane]))));
     }
     Ok(out)

@@ -2,11 +2,12 @@
 //! [`ClassConfig`]), where the traffic comes from (`traffic.source`, [`TrafficSource`]) and the
 //! weigh-in-motion record (`[traffic.wim]`, [`WimConfig`]). Read by `daf run`, `daf config`
 //! and `daf traffic run`; [`TrafficSection::validate`] checks the keys and gives `daf-sim`'s
-//! checked [`Traffic`] (errors name the key, `traffic.flow`).
+//! checked [`Traffic`] (errors name the key, `traffic.flow`: [`crate::keys`] names the
+//! physics' parameters).
 
 use serde::{Deserialize, Serialize};
 
-use daf_sim::SimError;
+use crate::error::StudyError;
 use daf_sim::traffic::wim::{WimFormat, WindowChoice};
 use daf_sim::traffic::{Boundary, Traffic, TrafficConfig, VehicleClass, WindowStart};
 
@@ -199,11 +200,11 @@ impl TrafficSection {
 
     /// Check every key (errors name the key as `traffic.<key>`) and build the checked model:
     /// the automaton's parameters ([`TrafficConfig::validate`]), then the traffic source.
-    pub fn validate(&self) -> Result<Traffic, SimError> {
+    pub fn validate(&self) -> Result<Traffic, StudyError> {
         let traffic = self.params().validate()?;
         match (self.source, &self.wim) {
             (TrafficSource::Wim, None) => {
-                return Err(SimError::invalid(
+                return Err(StudyError::scenario(
                     "traffic.wim",
                     "source = \"wim\" needs a [traffic.wim] table with `file` and `format`",
                 ));
@@ -270,18 +271,18 @@ fn centre() -> f64 {
 
 impl WimConfig {
     /// Check the keys (errors name them as `traffic.wim.<key>`).
-    pub fn validate(&self) -> Result<(), SimError> {
+    pub fn validate(&self) -> Result<(), StudyError> {
         if self.file.trim().is_empty() {
-            return Err(SimError::invalid("traffic.wim.file", "must name the record's file"));
+            return Err(StudyError::scenario("traffic.wim.file", "must name the record's file"));
         }
         if !(1..=2).contains(&self.direction) {
-            return Err(SimError::invalid(
+            return Err(StudyError::scenario(
                 "traffic.wim.direction",
                 format!("must be 1 or 2, got {}", self.direction),
             ));
         }
         if !self.centre_transverse.is_finite() {
-            return Err(SimError::invalid("traffic.wim.centre_transverse", "must be finite"));
+            return Err(StudyError::scenario("traffic.wim.centre_transverse", "must be finite"));
         }
         Ok(())
     }

@@ -5,11 +5,14 @@
 
 use serde::{Deserialize, Serialize};
 
+use daf_sim::error::{Param, VehicleField, VehicleRef};
 use daf_sim::fleet::{MAX_GVW_FACTOR, MIN_GVW_FACTOR};
 use daf_sim::loads::{MovingForce, SprungMass, Wheel};
 use daf_sim::roughness::num;
 use daf_sim::vehicle::{AxleParams, RigidBodyParams, constant_trajectory};
-use daf_sim::{RigidBodyVehicle, SimError, Trajectory, Vehicle};
+use daf_sim::{RigidBodyVehicle, Trajectory, Vehicle};
+
+use crate::error::StudyError;
 
 /// One `[[vehicle]]` table.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -154,10 +157,12 @@ impl RigidBodyConfig {
         }
     }
 
-    /// Validate (errors named under `key`, e.g. `vehicle[1].axle[0].load`) and build.
-    pub fn build(&self, key: &str) -> Result<RigidBodyVehicle, SimError> {
-        let tr = constant_trajectory(key, self.speed, self.entry_time)?;
-        RigidBodyVehicle::with_key(&self.params(), tr, self.lane, key)
+    /// Validate and build `[[vehicle]]` number `index` (errors name its keys, e.g.
+    /// `vehicle[1].axle[0].load`).
+    pub fn build(&self, index: usize) -> Result<RigidBodyVehicle, StudyError> {
+        let v = VehicleRef::Listed(index);
+        let tr = constant_trajectory(&v, self.speed, self.entry_time)?;
+        Ok(RigidBodyVehicle::with_ref(&self.params(), tr, self.lane, v)?)
     }
 }
 
@@ -208,24 +213,27 @@ fn is_nan(v: &f64) -> bool {
 }
 
 impl FleetVehicleConfig {
-    /// Build the library type `name`; errors named under `key` (e.g. `vehicle[0]`).
-    pub fn build(&self, name: &str, key: &str) -> Result<RigidBodyVehicle, SimError> {
-        let t = daf_sim::fleet::lookup(name, &format!("{key}.model"))?;
+    /// Build the library type `name` as `[[vehicle]]` number `index` (errors name its keys,
+    /// e.g. `vehicle[0].speed`).
+    pub fn build(&self, name: &str, index: usize) -> Result<RigidBodyVehicle, StudyError> {
+        let key = format!("vehicle[{index}]");
+        let v = VehicleRef::Listed(index);
+        let t = daf_sim::fleet::lookup(name, Param::vehicle(v.clone(), VehicleField::Type))?;
         let f = self.gvw_factor;
         if !(f.is_finite() && (MIN_GVW_FACTOR..=MAX_GVW_FACTOR).contains(&f)) {
-            return Err(SimError::invalid(
+            return Err(StudyError::scenario(
                 format!("{key}.gvw_factor"),
                 format!("must be in [{MIN_GVW_FACTOR}, {MAX_GVW_FACTOR}] (got {})", num(f)),
             ));
         }
         let tr = match &self.trajectory {
             None if self.speed.is_nan() => {
-                return Err(SimError::invalid(
+                return Err(StudyError::scenario(
                     format!("{key}.speed"),
                     "needs `speed` (m/s) or `trajectory`",
                 ));
             }
-            None => constant_trajectory(key, self.speed, self.entry_time)?,
+            None => constant_trajectory(&v, self.speed, self.entry_time)?,
             Some(k) => {
                 let ok = k.t_s.len() >= 2
                     && k.t_s.len() == k.x_m.len()
@@ -233,7 +241,7 @@ impl FleetVehicleConfig {
                     && k.t_s.windows(2).all(|w| w[1] > w[0])
                     && k.x_m.windows(2).all(|w| w[1] >= w[0]);
                 if !ok {
-                    return Err(SimError::invalid(
+                    return Err(StudyError::scenario(
                         format!("{key}.trajectory"),
                         "needs t_s strictly increasing and x_m non-decreasing, as many of each, \
                          at least two, all finite",
@@ -242,24 +250,27 @@ impl FleetVehicleConfig {
                 Trajectory::Monotone { t: k.t_s.clone(), x: k.x_m.clone() }
             }
         };
-        RigidBodyVehicle::with_key(&t.params.with_gvw_factor(f), tr, self.lane, key)
+        Ok(RigidBodyVehicle::with_ref(&t.params.with_gvw_factor(f), tr, self.lane, v)?)
     }
 }
 
 impl VehicleConfig {
-    /// Validate and build the vehicle; `key` prefixes error names (e.g. `vehicle[2]`).
-    pub fn build(&self, key: &str) -> Result<Box<dyn Vehicle>, SimError> {
+    /// Validate and build `[[vehicle]]` number `index`; errors name its keys (e.g.
+    /// `vehicle[2].mass`).
+    pub fn build(&self, index: usize) -> Result<Box<dyn Vehicle>, StudyError> {
+        let key = &format!("vehicle[{index}]");
+        let v = VehicleRef::Listed(index);
         match self {
             VehicleConfig::MovingForce(c) => {
                 positive(key, "force", c.force)?;
-                let tr = constant_trajectory(key, c.speed, c.entry_time)?;
+                let tr = constant_trajectory(&v, c.speed, c.entry_time)?;
                 Ok(Box::new(MovingForce::new(c.force, tr, c.track)))
             }
             VehicleConfig::SprungMass(c) => {
                 positive(key, "mass", c.mass)?;
                 positive(key, "stiffness", c.stiffness)?;
                 non_negative(key, "damping", c.damping)?;
-                let tr = constant_trajectory(key, c.speed, c.entry_time)?;
+                let tr = constant_trajectory(&v, c.speed, c.entry_time)?;
                 match (c.wheel_mass, c.tyre_stiffness, c.tyre_damping) {
                     (None, None, None) => Ok(Box::new(SprungMass::new(
                         c.mass,
@@ -275,7 +286,10 @@ impl VehicleConfig {
                         } else {
                             "tyre_damping"
                         };
-                        Err(SimError::invalid(format!("{key}.{k}"), "tyre keys need `wheel_mass`"))
+                        Err(StudyError::scenario(
+                            format!("{key}.{k}"),
+                            "tyre keys need `wheel_mass`",
+                        ))
                     }
                     // A wheel without a tyre spring rides on the deck in rigid contact.
                     (Some(m), None, None) => {
@@ -289,7 +303,7 @@ impl VehicleConfig {
                             c.track,
                         )))
                     }
-                    (Some(_), None, Some(_)) => Err(SimError::invalid(
+                    (Some(_), None, Some(_)) => Err(StudyError::scenario(
                         format!("{key}.tyre_damping"),
                         "needs `tyre_stiffness` (without a tyre the wheel is in rigid contact)",
                     )),
@@ -310,10 +324,10 @@ impl VehicleConfig {
                     }
                 }
             }
-            VehicleConfig::RigidBody(c) => Ok(Box::new(c.build(key)?)),
+            VehicleConfig::RigidBody(c) => Ok(Box::new(c.build(index)?)),
             _ => {
                 let (name, c) = self.fleet().expect("every other variant is a fleet type");
-                Ok(Box::new(c.build(name, key)?))
+                Ok(Box::new(c.build(name, index)?))
             }
         }
     }
@@ -335,19 +349,22 @@ impl VehicleConfig {
     }
 }
 
-fn positive(key: &str, name: &str, v: f64) -> Result<(), SimError> {
+fn positive(key: &str, name: &str, v: f64) -> Result<(), StudyError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(SimError::invalid(format!("{key}.{name}"), format!("must be positive (got {v})")))
+        Err(StudyError::scenario(format!("{key}.{name}"), format!("must be positive (got {v})")))
     }
 }
 
-fn non_negative(key: &str, name: &str, v: f64) -> Result<(), SimError> {
+fn non_negative(key: &str, name: &str, v: f64) -> Result<(), StudyError> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {
-        Err(SimError::invalid(format!("{key}.{name}"), format!("must be non-negative (got {v})")))
+        Err(StudyError::scenario(
+            format!("{key}.{name}"),
+            format!("must be non-negative (got {v})"),
+        ))
     }
 }
 
@@ -366,7 +383,7 @@ mod tests {
             assert_eq!(n, name);
             assert_eq!(f.speed, 20.0);
             assert!(daf_sim::fleet::find(n).is_some());
-            c.build("vehicle[0]").unwrap();
+            c.build(0).unwrap();
         }
         let fc = FleetVehicleConfig {
             speed: 20.0,
@@ -387,13 +404,13 @@ mod tests {
             gvw_factor: 1e300,
             trajectory: None,
         };
-        let e = c.build("truck_3", "vehicle[2]").unwrap_err().to_string();
+        let e = c.build("truck_3", 2).unwrap_err().to_string();
         assert!(e.contains("`vehicle[2].gvw_factor`") && e.contains("1e300"), "{e}");
         // The extremes accepted build for every type.
         for t in daf_sim::fleet::library() {
             for f in [MIN_GVW_FACTOR, MAX_GVW_FACTOR] {
                 let c = FleetVehicleConfig { gvw_factor: f, ..c.clone() };
-                c.build(t.name, "vehicle[0]").unwrap();
+                c.build(t.name, 0).unwrap();
             }
         }
     }

@@ -139,7 +139,7 @@ locations = [0.5]
     .unwrap();
     let ctx = StudyContext::new(sc).unwrap();
     let span = ctx.span();
-    let truck = daf_sim::fleet::lookup("truck_2", "test")
+    let truck = daf_sim::fleet::find("truck_2")
         .unwrap()
         .build(daf_sim::Trajectory::Constant { speed: 20.0, entry_time: 0.0 }, 0)
         .unwrap();
