@@ -4,8 +4,8 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use daf_sim::SimError;
 use daf_sim::roughness::{DEFAULT_N_MAX, DEFAULT_N_MIN, ProfileGenerator, TrackLayout, TrackModel};
+use daf_study::StudyError;
 use daf_study::roughness_config::RoughnessConfig;
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -63,12 +63,13 @@ pub struct Args {
     json: bool,
 }
 
-/// A library error about key `roughness.<name>` as one naming the flag `--<name>` the user typed.
-fn flag_error(e: SimError) -> anyhow::Error {
-    match e {
-        SimError::InvalidParameter { name, reason } => bad_input(format!(
+/// An error about key `roughness.<name>` (the scenario's checks, or a physical parameter
+/// named by its key, [`daf_study::keys`]) as one naming the flag `--<name>` the user typed.
+fn flag_error(e: impl Into<StudyError>) -> anyhow::Error {
+    match e.into() {
+        StudyError::Scenario { key, reason } => bad_input(format!(
             "--{}: {reason}",
-            name.trim_start_matches("roughness.").replace('_', "-")
+            key.trim_start_matches("roughness.").replace('_', "-")
         )),
         other => other.into(),
     }

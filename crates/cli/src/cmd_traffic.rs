@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use daf_sim::SimError;
+use daf_sim::error::{DeckParam, Param, SolverParam, TrafficParam};
 use daf_sim::traffic::{RingRoad, TrafficSample, density_grid, vehicles_for_density};
+use daf_study::StudyError;
 use daf_study::traffic_config::{TrafficSection, TrafficSource};
 use rand::SeedableRng;
 use rand::rngs::ChaCha8Rng;
@@ -182,10 +184,20 @@ fn diagram(a: DiagramArgs) -> Result<()> {
     Ok(())
 }
 
-/// A [`RingRoad`] or diagram error names the option without its dashes: say it as a flag.
+/// A [`RingRoad`] or diagram error names a physical parameter: say it as the flag that sets it.
 fn flag_error(e: SimError) -> anyhow::Error {
     match e {
-        SimError::InvalidParameter { name, reason } => bad_input(format!("--{name}: {reason}")),
+        SimError::InvalidParameter { param, reason } => {
+            let flag = match &param {
+                Param::Ring(r) => r.name().to_string(),
+                Param::Traffic(TrafficParam::MaxSpeed) => "vmax".into(),
+                Param::Traffic(TrafficParam::Slowdown) => "slowdown".into(),
+                Param::Traffic(TrafficParam::LaneChange) => "lane-change".into(),
+                // Not a flag of this command: its scenario key.
+                other => return bad_input(format!("`{}`: {reason}", daf_study::keys::key(other))),
+            };
+            bad_input(format!("--{flag}: {reason}"))
+        }
         other => other.into(),
     }
 }
@@ -240,11 +252,20 @@ fn run_sample(a: RunArgs) -> Result<()> {
     let sample =
         daf_sim::traffic::sample_window(&traffic, file.span, file.approach_length, &mut rng)
             .map_err(|e| match e {
-                // This file's key is `span` (the study's is `bridge.span`).
-                SimError::InvalidParameter { name, reason } if name == "bridge.span" => {
-                    SimError::InvalidParameter { name: "span".into(), reason }
+                // This file's keys are `span` and `approach_length` (a study's are
+                // `bridge.span` and `simulation.approach_length`), the rest the study's.
+                SimError::InvalidParameter { param, reason } => {
+                    let key = match param {
+                        Param::Deck(DeckParam::Span) => "span".to_string(),
+                        Param::Solver(SolverParam::ApproachLength) => "approach_length".into(),
+                        p => daf_study::keys::key(&p),
+                    };
+                    StudyError::Scenario {
+                        key,
+                        reason: reason.render(&daf_study::keys::ScenarioKeys),
+                    }
                 }
-                e => e,
+                e => StudyError::from(e),
             })?;
     let (trajectories, vehicles) = csv_tables(&traffic, &sample);
     let summary = serde_json::json!({

@@ -15,7 +15,6 @@ use daf_evt::{
     EvtError, GEV_FORMULA, GEV_MAP_FORMULA, GevParams, GevPriorSpec, McmcOptions, Names,
     POT_FORMULA, Param, PotOptions, PriorSpec, RunLength, ThresholdSpec,
 };
-use daf_sim::SimError;
 use daf_sim::roughness::{ProfileGenerator, TrackModel};
 use daf_study::Scenario;
 use daf_study::pass::{PassScenario, run_pass};
@@ -93,10 +92,6 @@ fn evt_error(e: EvtError) -> Error {
         e => e.to_string(),
     };
     Error { message, bad_input }
-}
-
-fn sim_error(context: Option<&str>, e: SimError) -> Error {
-    Error { bad_input: e.is_bad_input(), message: one_line(context, &e) }
 }
 
 fn study_error(context: Option<&str>, e: daf_study::StudyError) -> Error {
@@ -521,20 +516,23 @@ pub fn roughness(a: &RoughnessArgs) -> Result<Profile> {
         patch_length: a.patch_length,
         ..d
     };
-    let arg_error = |e: SimError| match e {
-        SimError::InvalidParameter { name, reason } => {
-            let name = name.trim_start_matches("roughness.");
+    // The scenario's `[roughness]` checks and the physics' (named by their keys,
+    // `daf_study::keys`), as the keyword argument that sets the value.
+    let arg_error = |e: daf_study::StudyError| match e {
+        daf_study::StudyError::Scenario { key, reason } => {
+            let name = key.trim_start_matches("roughness.");
             // `class` is a Python keyword: the argument is `road_class`.
             let name = if name == "class" { "road_class" } else { name };
             Error::bad(format!("{name}: {reason}"))
         }
-        e => sim_error(None, e),
+        e => study_error(None, e),
     };
     let spec = cfg
         .spec()
         .map_err(arg_error)?
         .ok_or_else(|| Error::bad("road_class: a smooth road has no profile"))?;
-    let generator = ProfileGenerator::new(&spec, a.x_start, a.length).map_err(arg_error)?;
+    let generator =
+        ProfileGenerator::new(&spec, a.x_start, a.length).map_err(|e| arg_error(e.into()))?;
     let profile = generator.sample(&mut ChaCha8Rng::seed_from_u64(a.seed));
     Ok(Profile {
         x_m: (0..profile.len()).map(|i| profile.x(i)).collect(),
