@@ -56,7 +56,7 @@ impl Default for BridgeConfig {
 }
 
 impl BridgeConfig {
-    /// Check every value (errors name the key, `bridge.span`, …) and assemble the FE model.
+    /// Check every value (errors name the [`crate::error::DeckParam`]) and assemble the FE model.
     pub fn build(&self) -> Result<Bridge, SimError> {
         self.validate()?;
         Bridge::assemble(self)

@@ -130,7 +130,7 @@ fn non_negative(key: DeckParam, v: f64) -> Result<(), SimError> {
 }
 
 impl GrillageParams {
-    /// Check every value (errors name the `bridge.` key).
+    /// Check every value (errors name the [`crate::error::DeckParam`]).
     pub fn validate(&self) -> Result<(), SimError> {
         positive(DeckParam::Span, self.span)?;
         if self.span > crate::bridge::MAX_SPAN {

@@ -177,7 +177,8 @@ pub struct WimWindow {
 
 impl WimSource {
     /// Build the source: every record of `options.direction` becomes a vehicle or is counted as
-    /// one the fleet cannot represent; the windows are found (errors name the key).
+    /// one the fleet cannot represent; the windows are found (errors name the
+    /// [`crate::error::Param`]).
     pub fn new(set: &WimSet, o: &WimSourceOptions) -> Result<Self, SimError> {
         let positive = |name: Param, x: f64| {
             if x.is_finite() && x > 0.0 {
