@@ -35,7 +35,7 @@ pub fn pass(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else { return };
     let Ok(mut sc) = daf_study::pass::PassScenario::from_toml(text) else { return };
     for (i, v) in sc.vehicles.iter().enumerate() {
-        let _ = v.build(&format!("vehicle[{i}]"));
+        let _ = v.build(i);
     }
     sc.bridge.elements = sc.bridge.elements.min(ELEMENTS);
     sc.bridge.girders = sc.bridge.girders.min(GIRDERS);

@@ -117,4 +117,24 @@ mod tests {
             assert_eq!(key(&p), want, "{p:?}");
         }
     }
+
+    #[test]
+    fn a_physics_error_reads_as_one_about_the_scenario_key() {
+        use crate::StudyError;
+        use daf_sim::SimError;
+        use daf_sim::error::Reason;
+        let e = SimError::invalid(
+            RoughnessParam::NMax,
+            Reason::new(vec!["must exceed ".into(), Param::Roughness(RoughnessParam::NMin).into()]),
+        );
+        let e = StudyError::from(e);
+        assert!(e.is_bad_input());
+        assert_eq!(e.to_string(), "`roughness.n_max`: must exceed roughness.n_min");
+        let p = Param::axle(VehicleRef::Listed(0), 1, VehicleField::Load);
+        let e = StudyError::from(SimError::invalid(p, "must be positive"));
+        assert_eq!(e.to_string(), "`vehicle[0].axle[1].load`: must be positive");
+        // Other physics errors are kept as they are.
+        let e = StudyError::from(SimError::Diverged { t: 1.0, step: 10 });
+        assert!(matches!(e, StudyError::Sim(_)) && !e.is_bad_input());
+    }
 }
