@@ -132,7 +132,6 @@ params! {
     ScreeningParam {
         Dx => "dx", "screening sample spacing";
         Days => "days", "screened days";
-        Types => "types", "screening types (one per vehicle class)";
     }
 }
 

@@ -7,7 +7,7 @@
 //! physics takes typed parameters.
 
 use daf_sim::error::{
-    DeckParam, Names, Param, ProfileParam, ScreeningParam, TrafficParam, VehicleField, VehicleRef,
+    DeckParam, Names, Param, ProfileParam, TrafficParam, VehicleField, VehicleRef,
 };
 
 /// The scenario key of `p` (`simulation.dt`, `traffic.class[2].length`,
@@ -32,7 +32,6 @@ pub fn key(p: &Param) -> String {
         Param::Class { class, field } => format!("traffic.class[{class}].{}", field.name()),
         // The ring-road diagram has no scenario table (`daf traffic diagram` names its flags).
         Param::Ring(r) => r.name().into(),
-        Param::Screening(ScreeningParam::Types) => "traffic.class".into(),
         Param::Screening(s) => format!("screening.{}", s.name()),
         Param::Roughness(r) => format!("roughness.{}", r.name()),
         Param::Profile(ProfileParam::Profile) => "profile".into(),
@@ -85,7 +84,7 @@ impl Names for ScenarioKeys {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use daf_sim::error::{ClassField, GvwParam, RoughnessParam, SolverParam};
+    use daf_sim::error::{ClassField, GvwParam, RoughnessParam, ScreeningParam, SolverParam};
 
     #[test]
     fn parameters_map_to_the_keys_a_scenario_writes() {
