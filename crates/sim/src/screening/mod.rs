@@ -157,6 +157,16 @@ pub struct Peak {
     pub gvw: f64,
 }
 
+/// Blocks of a chunk, a span bounded before its blocks (see [`screen_feed`]).
+const BLOCKS_PER_CHUNK: usize = 4;
+
+/// m: how far a chunk's sweeps are widened (far above the interpolation's round-off, far
+/// below any element).
+const WIDEN: f64 = 1e-6;
+
+/// Knots reserved for a vehicle when it comes near the deck.
+const KNOTS: usize = 32;
+
 /// Samples bounded together before they are evaluated (see [`screen_day`]).
 const SAMPLES_PER_BLOCK: usize = 6;
 
@@ -227,6 +237,8 @@ struct Tracked {
     class: usize,
     own: Option<usize>,
     f: f64,
+    /// m: front axle to its last axle (its shape's, the same in every lane).
+    rear: f64,
     /// Front-axle positions at the last four updates (k−3 … k), and how many are known.
     xs: [f64; 4],
     known: usize,
@@ -292,8 +304,8 @@ impl Bests {
         }
     }
 
-    /// Offer a closed event; keep it if it ranks anywhere.
-    fn offer(&mut self, ev: ScreenEvent, groups: &[Vec<usize>], top: usize) {
+    /// Offer a closed event; keep it if it ranks anywhere (and say whether it did).
+    fn offer(&mut self, ev: ScreenEvent, groups: &[Vec<usize>], top: usize) -> bool {
         let idx = self.kept.len();
         let mut used = false;
         for o in 0..ev.peaks.len() {
@@ -321,6 +333,7 @@ impl Bests {
                 self.collect();
             }
         }
+        used
     }
 
     /// Drop the events nothing refers to any more.
@@ -490,6 +503,14 @@ impl Screener {
         }
     }
 
+    /// m: front axle to the last axle of a class's vehicle or of own vehicle `own`.
+    fn rear_of(&self, class: usize, own: Option<usize>) -> f64 {
+        match own {
+            Some(i) => self.own[i].rear,
+            None => self.types[class].rear,
+        }
+    }
+
     fn shape_of(&self, tr: &Tracked) -> &Shape {
         match tr.own {
             Some(i) => &self.own[i],
@@ -612,6 +633,7 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
     let mut live: Vec<usize> = Vec::with_capacity(no);
     let mut sub = vec![0.0; no];
     let mut thr = vec![f64::NEG_INFINITY; no];
+    let mut thr_group = vec![f64::NEG_INFINITY; opts.groups.len()];
     let mut block_live = true;
     let mut groups_of: Vec<Vec<usize>> = vec![Vec::new(); no];
     for (g, group) in opts.groups.iter().enumerate() {
@@ -653,6 +675,7 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
                     class: v.class,
                     own: v.own,
                     f,
+                    rear: screener.rear_of(v.class, v.own),
                     xs: [x; 4],
                     known: 0,
                     lane: v.lane,
@@ -668,8 +691,13 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
             tr.xs = [tr.xs[1], tr.xs[2], tr.xs[3], x];
             tr.known = (tr.known + 1).min(4);
             tr.lane = v.lane;
-            if x >= zone.0 && x - screener.shape_of(tr).rear <= zone.1 {
+            if x >= zone.0 && x - tr.rear <= zone.1 {
                 tr.deck_lane.get_or_insert(v.lane);
+                if tr.t.capacity() == 0 {
+                    // Room for a crossing at walking pace: no regrowth on the way.
+                    tr.t.reserve(KNOTS);
+                    tr.x.reserve(KNOTS);
+                }
                 tr.t.push((k as f64 - warm as f64) * dt);
                 tr.x.push(x);
             }
@@ -689,8 +717,7 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
         let ta = (k as f64 - 2.0 - warm as f64) * dt;
         on_deck.clear();
         for (i, tr) in tracked.iter().enumerate() {
-            let rear = screener.shape_of(tr).rear;
-            if tr.known >= 4 && tr.xs[2] > 0.0 && tr.xs[1] - rear < span {
+            if tr.known >= 4 && tr.xs[2] > 0.0 && tr.xs[1] - tr.rear < span {
                 on_deck.push(i);
                 if tr.xs[1] <= 0.0 && ta >= 0.0 && ta < opts.day_length {
                     crossings += 1;
@@ -715,15 +742,20 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
                     vehicles,
                 };
                 events += 1;
-                bests.offer(ev, &opts.groups, opts.top);
                 // What an interval must beat at each output: the day's best there, or the
-                // entry to a top list the output belongs to, whichever is lower.
-                for o in 0..no {
-                    let g = groups_of[o]
-                        .iter()
-                        .map(|&g| bests.threshold_group(g, &opts.groups[g], opts.top))
-                        .fold(f64::INFINITY, f64::min);
-                    thr[o] = bests.threshold_output(o).min(g);
+                // entry to a top list the output belongs to, whichever is lower (they only
+                // change when an event is kept).
+                if bests.offer(ev, &opts.groups, opts.top) {
+                    for (g, group) in opts.groups.iter().enumerate() {
+                        thr_group[g] = bests.threshold_group(g, group, opts.top);
+                    }
+                    for o in 0..no {
+                        let g = groups_of[o]
+                            .iter()
+                            .map(|&g| thr_group[g])
+                            .fold(f64::INFINITY, f64::min);
+                        thr[o] = bests.threshold_output(o).min(g);
+                    }
                 }
             }
             prev_clear = true;
@@ -733,7 +765,7 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
             }
             // Forget the knots of vehicles that have left the zone.
             for tr in &mut tracked {
-                if !tr.t.is_empty() && tr.xs[3] - screener.shape_of(tr).rear > zone.1 {
+                if !tr.t.is_empty() && tr.xs[3] - tr.rear > zone.1 {
                     tr.t = Vec::new();
                     tr.x = Vec::new();
                 }
@@ -794,11 +826,46 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
         // Blocks of samples, each bounded by the elements its wheels sweep: only blocks whose
         // bound can still rank are sampled.
         let block = SAMPLES_PER_BLOCK.min(m);
-        for s in 0..m {
-            if opts.prune && s % block == 0 {
-                let s1 = (s + block).min(m);
-                let (tau0, tau1) =
-                    (-2.0 * dt + dt * s as f64 / m as f64, -2.0 * dt + dt * s1 as f64 / m as f64);
+        let tau_of = |s: usize| -2.0 * dt + dt * s as f64 / m as f64;
+        // Coarser spans bounded first, so that the blocks of a span that cannot rank are not
+        // bounded one by one (most of an evaluated interval cannot): the whole interval, then
+        // chunks of blocks. Their sweeps are widened a hair against the round-off of the
+        // interpolation: a block's bound never exceeds its span's and the event's peaks only
+        // grow, so a span that cannot rank holds no block that could, and skipping it is what
+        // its blocks would have done.
+        let spans = [m, BLOCKS_PER_CHUNK * block];
+        let mut s = 0;
+        'samples: while s < m {
+            if opts.prune {
+                for (level, &z) in spans.iter().enumerate() {
+                    if z <= block || s % z != 0 || (level > 0 && z >= m) {
+                        continue;
+                    }
+                    let s1 = (s + z).min(m);
+                    for &o in &live {
+                        sub[o] = 0.0;
+                    }
+                    for &i in &on_deck {
+                        let tr = &tracked[i];
+                        let x0 = monotone(&ts4, &tr.xs, tau_of(s)).0 - WIDEN;
+                        let x1 = monotone(&ts4, &tr.xs, tau_of(s1)).0 + WIDEN;
+                        screener.sweep_bound(screener.shape_of(tr), x0, x1, tr.f, &live, &mut sub);
+                    }
+                    if !live.iter().any(|&o| sub[o] > ev.peaks[o].value && sub[o] > thr[o]) {
+                        for &o in &live {
+                            recent[o] = RECENT0;
+                        }
+                        block_live = false;
+                        s = s1;
+                        continue 'samples;
+                    }
+                }
+            }
+            let cur = s;
+            s += 1;
+            if opts.prune && cur % block == 0 {
+                let s1 = (cur + block).min(m);
+                let (tau0, tau1) = (tau_of(cur), tau_of(s1));
                 for &o in &live {
                     sub[o] = 0.0;
                 }
@@ -818,6 +885,7 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
             if opts.prune && !block_live {
                 continue;
             }
+            let s = cur;
             let tau = -2.0 * dt + dt * s as f64 / m as f64;
             samples += 1;
             for &o in &live {

@@ -62,6 +62,12 @@ fn covered(cells: usize, ring: bool, front: usize, len: u32) -> impl Iterator<It
 }
 
 /// The automaton: lanes of `cells` cells, open (vehicles leave past the last cell) or a ring.
+///
+/// Occupancy is kept per lane as a row of bytes padded with `pad` cells on each side, so that
+/// every look-up of a step (at most a vehicle and two updates' travel off its cells) is a
+/// plain index: on an open road the padding is always empty (off the road no one blocks), on
+/// a ring it mirrors the cells across the seam. Only the cells of vehicles that move or change
+/// lane are rewritten in an update.
 #[derive(Clone, Debug)]
 pub struct Automaton {
     cells: usize,
@@ -74,11 +80,19 @@ pub struct Automaton {
     /// Cells where lane changes are not allowed (the bridge and its approach).
     frozen: Vec<bool>,
     vehicles: Vec<CaVehicle>,
-    /// `lane * cells + cell` → index + 1 of the vehicle there, 0 if empty.
-    occupancy: Vec<u32>,
+    /// Padding of each occupancy row, cells before cell 0 and after the last.
+    pad: usize,
+    /// Longest vehicle inserted so far, cells (the padding is sized for it).
+    longest: u32,
+    /// `lane * (cells + 2 pad) + pad + cell` → 1 if a vehicle covers that cell, else 0.
+    occupancy: Vec<u8>,
+    /// Frozen cells before each padded position (`frozen_before[pad + cell]`, one more entry
+    /// than a row): whether a vehicle covers a frozen cell is one subtraction.
+    frozen_before: Vec<u32>,
     claims: Vec<u32>,
     target: Vec<usize>,
     slow_draw: Vec<f64>,
+    /// Per vehicle, its speed for this update (first as if no one changed lane).
     speed: Vec<u32>,
     next_id: u64,
     lane_changes: u64,
@@ -108,7 +122,7 @@ impl Automaton {
     ) -> Self {
         let lanes = max_speed.len();
         assert!(lanes >= 1 && cells >= 1, "an automaton needs a lane and a cell");
-        Self {
+        let mut ca = Self {
             cells,
             ring,
             max_speed: max_speed.to_vec(),
@@ -117,7 +131,10 @@ impl Automaton {
             keep_slow: 0.0,
             frozen: vec![false; cells],
             vehicles: Vec::new(),
-            occupancy: vec![0; lanes * cells],
+            pad: 0,
+            longest: 1,
+            occupancy: Vec::new(),
+            frozen_before: Vec::new(),
             claims: vec![0; lanes * cells],
             target: Vec::new(),
             slow_draw: Vec::new(),
@@ -125,7 +142,9 @@ impl Automaton {
             next_id: 0,
             lane_changes: 0,
             exited: 0,
-        }
+        };
+        ca.layout();
+        ca
     }
 
     /// Switch on the keep-slow-lane rule: each update, a vehicle that is not blocked moves back
@@ -143,6 +162,7 @@ impl Automaton {
                 self.frozen[c] = true;
             }
         }
+        self.count_frozen();
     }
 
     /// Cells per lane.
@@ -180,14 +200,75 @@ impl Automaton {
         self.next_id
     }
 
-    /// Who is in `cell` of `lane` (index into [`Automaton::vehicles`]); off an open road, no one.
+    /// Cells of an occupancy row, padding included.
     #[inline]
-    fn at(&self, lane: usize, cell: i64) -> Option<usize> {
-        let c = self.wrap(cell)?;
-        match self.occupancy[lane * self.cells + c] {
-            0 => None,
-            k => Some(k as usize - 1),
+    fn stride(&self) -> usize {
+        self.cells + 2 * self.pad
+    }
+
+    /// Size the padding for the longest vehicle and the fastest lane, and rebuild the
+    /// occupancy and the frozen counts. Every look-up stays within `pad` cells of the road: a
+    /// vehicle's rear is at most `longest` cells behind its front, which on an open road is at
+    /// most `longest` cells past the end, and the gaps look at most a top speed farther.
+    fn layout(&mut self) {
+        let vmax = self.max_speed.iter().copied().max().unwrap_or(1) as usize;
+        self.pad = self.longest as usize + 2 * vmax + 2;
+        self.occupancy = vec![0; self.lanes() * self.stride()];
+        for i in 0..self.vehicles.len() {
+            let v = &self.vehicles[i];
+            let (lane, rear, front) = (v.lane, Self::rear(v), v.front as i64);
+            self.paint(lane, rear, front, 1);
         }
+        self.count_frozen();
+    }
+
+    /// Recount [`Automaton::frozen_before`] (padding mirrored on a ring, free on an open road).
+    fn count_frozen(&mut self) {
+        let (n, pad) = (self.cells as i64, self.pad as i64);
+        self.frozen_before.clear();
+        self.frozen_before.push(0);
+        let mut count = 0;
+        for i in -pad..n + pad {
+            if let Some(c) = self.wrap(i)
+                && self.frozen[c]
+            {
+                count += 1;
+            }
+            self.frozen_before.push(count);
+        }
+    }
+
+    /// Mark cells `rear ..= front` of `lane` as occupied (`value` 1) or free (0): on an open
+    /// road only those on the road, on a ring every image of each cell in the padded row.
+    fn paint(&mut self, lane: usize, rear: i64, front: i64, value: u8) {
+        let (n, pad) = (self.cells as i64, self.pad as i64);
+        let stride = self.stride();
+        let row = &mut self.occupancy[lane * stride..(lane + 1) * stride];
+        if self.ring {
+            for cell in rear..=front {
+                let mut j = cell.rem_euclid(n);
+                while j - n >= -pad {
+                    j -= n;
+                }
+                while j < n + pad {
+                    row[(j + pad) as usize] = value;
+                    j += n;
+                }
+            }
+        } else {
+            let (lo, hi) = (rear.max(0), front.min(n - 1));
+            if lo <= hi {
+                row[(lo + pad) as usize..=(hi + pad) as usize].fill(value);
+            }
+        }
+    }
+
+    /// The occupancy row of `lane` and the padded index of cell `cell` (which may lie up to
+    /// `pad` cells off the road).
+    #[inline]
+    fn row(&self, lane: usize, cell: i64) -> (&[u8], usize) {
+        let s = self.stride();
+        (&self.occupancy[lane * s..(lane + 1) * s], (cell + self.pad as i64) as usize)
     }
 
     /// Wrap a cell onto the road (ring) or `None` off it (open).
@@ -197,30 +278,31 @@ impl Automaton {
     }
 
     /// Empty cells ahead of `front` in `lane`, counting at most `limit`.
+    #[inline]
     fn gap_ahead(&self, lane: usize, front: usize, limit: u32) -> u32 {
-        let mut g = 0;
-        while g < limit && self.at(lane, front as i64 + 1 + g as i64).is_none() {
-            g += 1;
-        }
-        g
+        let (row, i) = self.row(lane, front as i64 + 1);
+        let ahead = &row[i..i + limit as usize];
+        ahead.iter().position(|&o| o != 0).map_or(limit, |g| g as u32)
     }
 
     /// Empty cells behind `rear` in `lane`, counting at most `limit`.
+    #[inline]
     fn gap_behind(&self, lane: usize, rear: i64, limit: u32) -> u32 {
-        let mut g = 0;
-        while g < limit && self.at(lane, rear - 1 - g as i64).is_none() {
-            g += 1;
-        }
-        g
+        let (row, i) = self.row(lane, rear);
+        let behind = &row[i - limit as usize..i];
+        behind.iter().rev().position(|&o| o != 0).map_or(limit, |g| g as u32)
     }
 
     /// True if cells `rear ..= front` of `lane` are all empty.
+    #[inline]
     fn span_free(&self, lane: usize, rear: i64, front: usize) -> bool {
-        (rear..=front as i64).all(|c| self.at(lane, c).is_none())
+        let (row, i) = self.row(lane, rear);
+        let len = (front as i64 - rear) as usize + 1;
+        row[i..i + len].iter().all(|&o| o == 0)
     }
 
     /// Rear cell (may be negative on an open road for a vehicle still entering, or wrap on a
-    /// ring: callers go through [`Automaton::at`]).
+    /// ring: look-ups go through the padded rows).
     fn rear(v: &CaVehicle) -> i64 {
         v.front as i64 - v.cells as i64 + 1
     }
@@ -228,15 +310,6 @@ impl Automaton {
     /// The cells vehicle `v` covers in its lane.
     fn covered(&self, v: &CaVehicle) -> impl Iterator<Item = usize> + use<> {
         covered(self.cells, self.ring, v.front, v.cells)
-    }
-
-    fn rebuild_occupancy(&mut self) {
-        self.occupancy.fill(0);
-        for (i, v) in self.vehicles.iter().enumerate() {
-            for c in covered(self.cells, self.ring, v.front, v.cells) {
-                self.occupancy[v.lane * self.cells + c] = i as u32 + 1;
-            }
-        }
     }
 
     /// Place a vehicle with its front at `front` if its cells are free; returns its id.
@@ -258,6 +331,10 @@ impl Automaton {
         if !self.ring && rear < 0 {
             return None;
         }
+        if cells > self.longest {
+            self.longest = cells;
+            self.layout();
+        }
         if !self.span_free(lane, rear, front) {
             return None;
         }
@@ -274,29 +351,24 @@ impl Automaton {
             odometer: front as u64,
             speed,
         });
-        let i = self.vehicles.len() as u32;
-        for c in covered(self.cells, self.ring, front, cells) {
-            self.occupancy[lane * self.cells + c] = i;
-        }
+        self.paint(lane, rear, front as i64, 1);
         Some(id)
     }
 
     /// Whether a vehicle covers a cell where lane changes are forbidden.
+    #[inline]
     fn is_frozen(&self, v: &CaVehicle) -> bool {
-        self.covered(v).any(|c| self.frozen[c])
+        let pad = self.pad as i64;
+        let hi = (v.front as i64 + 1 + pad) as usize;
+        let lo = (Self::rear(v) + pad) as usize;
+        self.frozen_before[hi] > self.frozen_before[lo]
     }
 
-    /// The lane vehicle `i` wants and may take, or [`STAY`]. `tie` breaks an exact tie between
-    /// the two neighbours of a middle lane.
-    fn choose_lane(&self, i: usize, tie: f64) -> usize {
+    /// The lane vehicle `i`, blocked in its own lane (`own_next` empty cells ahead there, less
+    /// than it wants), wants and may take, or [`STAY`]. `tie` breaks an exact tie between the
+    /// two neighbours of a middle lane.
+    fn choose_lane(&self, i: usize, own_next: u32, tie: f64) -> usize {
         let v = &self.vehicles[i];
-        let own_max = self.max_speed[v.lane];
-        let desired = (v.speed + 1).min(own_max);
-        let own_next = self.gap_ahead(v.lane, v.front, desired);
-        // Incentive: the vehicle is blocked in its own lane.
-        if own_next >= desired || self.is_frozen(v) {
-            return STAY;
-        }
         let rear = Self::rear(v);
         let mut best = STAY;
         let mut best_next = own_next;
@@ -334,17 +406,10 @@ impl Automaton {
         best
     }
 
-    /// The slower neighbour lane if vehicle `i`, not blocked in its own lane, may return there
-    /// under the keep-slow rule, else [`STAY`].
+    /// The slower neighbour lane if vehicle `i`, not blocked in its own lane and not on a
+    /// frozen cell, may return there under the keep-slow rule, else [`STAY`].
     fn return_lane(&self, i: usize) -> usize {
         let v = &self.vehicles[i];
-        if v.lane == 0 || self.is_frozen(v) {
-            return STAY;
-        }
-        let desired = (v.speed + 1).min(self.max_speed[v.lane]);
-        if self.gap_ahead(v.lane, v.front, desired) < desired {
-            return STAY;
-        }
         let t = v.lane - 1;
         let t_max = self.max_speed[t];
         let rear = Self::rear(v);
@@ -365,44 +430,83 @@ impl Automaton {
         let lanes = self.lanes();
         self.target.clear();
         self.slow_draw.clear();
+        self.speed.clear();
         // Draws in a fixed order and number per vehicle: (change, tie) when there are several
-        // lanes, a keep-slow draw when that rule is on, then the slowdown draw.
+        // lanes, a keep-slow draw when that rule is on, then the slowdown draw. The decisions
+        // depend on the draws only through comparisons, so work whose outcome a draw already
+        // settles is skipped (the draws themselves never are).
         for i in 0..n {
+            let v = &self.vehicles[i];
+            let desired = (v.speed + 1).min(self.max_speed[v.lane]);
+            let own_next = self.gap_ahead(v.lane, v.front, desired);
             let mut target = STAY;
             if lanes > 1 {
                 let change: f64 = rng.random();
                 let tie: f64 = rng.random();
                 let back: f64 = if self.keep_slow > 0.0 { rng.random() } else { 1.0 };
-                if self.lane_change > 0.0 {
-                    let t = self.choose_lane(i, tie);
-                    if t != STAY && change < self.lane_change {
-                        target = t;
-                    }
+                let blocked = own_next < desired;
+                // Incentive to change: blocked in its own lane (and not on a frozen cell).
+                if self.lane_change > 0.0
+                    && blocked
+                    && change < self.lane_change
+                    && !self.is_frozen(v)
+                {
+                    target = self.choose_lane(i, own_next, tie);
                 }
-                if target == STAY && back < self.keep_slow {
+                if target == STAY
+                    && back < self.keep_slow
+                    && !blocked
+                    && v.lane > 0
+                    && !self.is_frozen(v)
+                {
                     target = self.return_lane(i);
                 }
             }
             self.target.push(target);
-            self.slow_draw.push(rng.random());
-        }
-        let changes = if lanes > 1 { self.apply_lane_changes() } else { 0 };
-
-        // Nagel–Schreckenberg on the state after the lane changes, all vehicles at once.
-        let mut moved = 0;
-        self.speed.clear();
-        for i in 0..n {
-            let v = &self.vehicles[i];
-            let vmax = self.max_speed[v.lane];
-            let mut speed = (v.speed + 1).min(vmax);
-            speed = speed.min(self.gap_ahead(v.lane, v.front, speed));
-            if speed > 0 && self.slow_draw[i] < self.slowdown {
+            let slow: f64 = rng.random();
+            self.slow_draw.push(slow);
+            // Nagel–Schreckenberg as if no one changes lane (redone below if someone does).
+            let mut speed = desired.min(own_next);
+            if speed > 0 && slow < self.slowdown {
                 speed -= 1;
             }
             self.speed.push(speed);
         }
-        for (v, &s) in self.vehicles.iter_mut().zip(&self.speed) {
+        let changes = if lanes > 1 && self.target.iter().any(|&t| t != STAY) {
+            self.apply_lane_changes()
+        } else {
+            0
+        };
+        if changes > 0 {
+            // Nagel–Schreckenberg on the state after the lane changes, all vehicles at once.
+            for i in 0..n {
+                let v = &self.vehicles[i];
+                let vmax = self.max_speed[v.lane];
+                let mut speed = (v.speed + 1).min(vmax);
+                speed = speed.min(self.gap_ahead(v.lane, v.front, speed));
+                if speed > 0 && self.slow_draw[i] < self.slowdown {
+                    speed -= 1;
+                }
+                self.speed[i] = speed;
+            }
+        }
+        // Free the cells of the vehicles that move, then move them and mark their new cells
+        // (all frees first: a vehicle may move into cells another one leaves).
+        for i in 0..n {
+            if self.speed[i] > 0 {
+                let v = &self.vehicles[i];
+                let (lane, rear, front) = (v.lane, Self::rear(v), v.front as i64);
+                self.paint(lane, rear, front, 0);
+            }
+        }
+        let mut moved = 0;
+        for i in 0..n {
+            let s = self.speed[i];
+            let v = &mut self.vehicles[i];
             v.speed = s;
+            if s == 0 {
+                continue;
+            }
             v.odometer += u64::from(s);
             v.front += s as usize;
             // A vehicle moves less than a lap per update: a subtraction wraps it.
@@ -410,16 +514,18 @@ impl Automaton {
                 v.front -= self.cells;
             }
             moved += u64::from(s);
+            let (lane, rear, front) = (v.lane, Self::rear(v), v.front as i64);
+            self.paint(lane, rear, front, 1);
         }
         let mut exited = 0;
         if !self.ring {
+            // Those gone past the end cover no cell of the road: nothing to free.
             let cells = self.cells as i64;
             let before = self.vehicles.len();
             self.vehicles.retain(|v| Self::rear(v) < cells);
             exited = (before - self.vehicles.len()) as u64;
             self.exited += exited;
         }
-        self.rebuild_occupancy();
         StepReport { moved, lane_changes: changes, exited }
     }
 
@@ -437,7 +543,7 @@ impl Automaton {
                 *slot = if *slot == 0 { i as u32 + 1 } else { CONFLICT };
             }
         }
-        let mut changes = 0;
+        let mut changed = Vec::new();
         for i in 0..self.vehicles.len() {
             let t = self.target[i];
             if t == STAY {
@@ -445,8 +551,7 @@ impl Automaton {
             }
             let v = &self.vehicles[i];
             if self.covered(v).all(|c| self.claims[t * cells + c] != CONFLICT) {
-                self.vehicles[i].lane = t;
-                changes += 1;
+                changed.push((i, v.lane));
             }
         }
         // Clear the claims (only the cells touched).
@@ -460,17 +565,24 @@ impl Automaton {
                 self.claims[t * cells + c] = 0;
             }
         }
-        if changes > 0 {
-            self.rebuild_occupancy();
+        // Move the changers' cells: a changer's target cells were free at the start of the
+        // update and claimed by it alone, so frees and marks do not interfere.
+        for &(i, from) in &changed {
+            let v = &self.vehicles[i];
+            let (rear, front, to) = (Self::rear(v), v.front as i64, self.target[i]);
+            self.paint(from, rear, front, 0);
+            self.paint(to, rear, front, 1);
+            self.vehicles[i].lane = to;
         }
+        let changes = changed.len() as u64;
         self.lane_changes += changes;
         changes
     }
 
-    /// True if no two vehicles share a cell and every vehicle is within its lane's speed
-    /// limit (a check for tests and debugging).
+    /// True if no two vehicles share a cell, every vehicle is within its lane's speed limit and
+    /// the occupancy rows hold exactly the vehicles' cells (a check for tests and debugging).
     pub fn is_consistent(&self) -> bool {
-        let mut seen = vec![false; self.occupancy.len()];
+        let mut seen = vec![false; self.lanes() * self.cells];
         for v in &self.vehicles {
             if v.lane >= self.lanes() || v.speed > self.max_speed[v.lane] {
                 return false;
@@ -483,6 +595,202 @@ impl Automaton {
                 *s = true;
             }
         }
-        true
+        let pad = self.pad as i64;
+        (0..self.lanes()).all(|lane| {
+            (-pad..self.cells as i64 + pad).all(|cell| {
+                let (row, i) = self.row(lane, cell);
+                let want = self.wrap(cell).is_some_and(|c| seen[lane * self.cells + c]);
+                (row[i] != 0) == want
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The optimised automaton against the reference implementation of the rules
+    //! (`ca_ref.rs`, the code before the speed-up): after every update the same vehicles in the
+    //! same states, the same report and the generator at the same point of its stream.
+
+    use rand::rngs::ChaCha8Rng;
+    use rand::{Rng, RngExt, SeedableRng};
+
+    use super::Automaton;
+    use crate::traffic::ca_ref::RefAutomaton;
+
+    #[derive(Clone)]
+    struct Case {
+        name: &'static str,
+        cells: usize,
+        ring: bool,
+        max_speed: Vec<u32>,
+        slowdown: f64,
+        lane_change: f64,
+        keep_slow: f64,
+        frozen: std::ops::Range<usize>,
+        /// Vehicle lengths drawn from, cells.
+        lengths: Vec<u32>,
+        /// Ring: vehicles placed per lane; open road: probability per lane and update that a
+        /// vehicle tries to enter.
+        load: f64,
+    }
+
+    fn compare(case: &Case, seed: u64, steps: usize) -> (u64, u64) {
+        let mut a =
+            Automaton::new(case.cells, case.ring, &case.max_speed, case.slowdown, case.lane_change);
+        let mut b = RefAutomaton::new(
+            case.cells,
+            case.ring,
+            &case.max_speed,
+            case.slowdown,
+            case.lane_change,
+        );
+        a.set_keep_slow(case.keep_slow);
+        b.set_keep_slow(case.keep_slow);
+        a.freeze_cells(case.frozen.clone());
+        b.freeze_cells(case.frozen.clone());
+        // `place` drives the placements and entries, `ra`/`rb` the automata.
+        let mut place = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+        let mut ra = ChaCha8Rng::seed_from_u64(seed);
+        let mut rb = ChaCha8Rng::seed_from_u64(seed);
+        let lanes = case.max_speed.len();
+        let try_insert = |a: &mut Automaton, b: &mut RefAutomaton, place: &mut ChaCha8Rng| {
+            for lane in 0..lanes {
+                let len = case.lengths[place.random_range(0..case.lengths.len())];
+                let (front, speed) = if case.ring {
+                    (place.random_range(0..case.cells), place.random_range(0..6))
+                } else {
+                    if place.random::<f64>() >= case.load {
+                        continue;
+                    }
+                    (len as usize - 1, case.max_speed[lane])
+                };
+                let class = place.random_range(0..4);
+                let ia = a.insert(lane, front, len, speed, class);
+                let ib = b.insert(lane, front, len, speed, class);
+                assert_eq!(ia, ib, "{}: insert", case.name);
+            }
+        };
+        if case.ring {
+            for _ in 0..(case.load * case.cells as f64) as usize {
+                try_insert(&mut a, &mut b, &mut place);
+            }
+        }
+        for k in 0..steps {
+            let sa = a.step(&mut ra);
+            let sb = b.step(&mut rb);
+            assert_eq!(sa, sb, "{} seed {seed}: report of update {k}", case.name);
+            assert_eq!(a.vehicles(), b.vehicles(), "{} seed {seed}: update {k}", case.name);
+            assert!(a.is_consistent(), "{} seed {seed}: update {k}", case.name);
+            if !case.ring {
+                try_insert(&mut a, &mut b, &mut place);
+            }
+        }
+        assert_eq!((a.entered(), a.exited()), (b.entered(), b.exited()), "{}", case.name);
+        // Both generators at the same point of their streams: the same number of draws.
+        assert_eq!(ra.next_u64(), rb.next_u64(), "{} seed {seed}: draws differ", case.name);
+        (a.lane_changes(), a.entered())
+    }
+
+    fn cases() -> Vec<Case> {
+        let base = Case {
+            name: "",
+            cells: 300,
+            ring: true,
+            max_speed: vec![3, 4, 5],
+            slowdown: 0.25,
+            lane_change: 0.5,
+            keep_slow: 0.0,
+            frozen: 0..0,
+            lengths: vec![1, 2, 3, 4],
+            load: 0.12,
+        };
+        vec![
+            Case { name: "ring, symmetric rules", ..base.clone() },
+            Case {
+                name: "ring, keep-slow, frozen",
+                keep_slow: 0.3,
+                frozen: 100..140,
+                ..base.clone()
+            },
+            Case {
+                name: "ring, equal limits, always change",
+                cells: 80,
+                max_speed: vec![5, 5],
+                lane_change: 1.0,
+                lengths: vec![1],
+                load: 0.3,
+                ..base.clone()
+            },
+            Case { name: "ring, one lane", max_speed: vec![5], load: 0.2, ..base.clone() },
+            Case {
+                name: "ring shorter than the padding",
+                cells: 12,
+                max_speed: vec![2, 3, 4],
+                lengths: vec![1, 2, 3],
+                keep_slow: 0.5,
+                frozen: 3..5,
+                load: 0.3,
+                ..base.clone()
+            },
+            Case {
+                name: "open road, frozen",
+                ring: false,
+                cells: 271,
+                frozen: 200..215,
+                load: 0.3,
+                ..base.clone()
+            },
+            Case {
+                name: "open road, keep-slow, long vehicles",
+                ring: false,
+                cells: 271,
+                lane_change: 0.8,
+                keep_slow: 0.5,
+                lengths: vec![1, 2, 6],
+                load: 0.4,
+                frozen: 20..40,
+                ..base.clone()
+            },
+            Case {
+                name: "open road, four lanes",
+                ring: false,
+                cells: 150,
+                max_speed: vec![5, 4, 4, 3],
+                load: 0.5,
+                ..base.clone()
+            },
+            Case {
+                name: "open road, one lane",
+                ring: false,
+                max_speed: vec![4],
+                load: 0.5,
+                ..base.clone()
+            },
+            Case {
+                name: "open road, keep-slow alone",
+                ring: false,
+                lane_change: 0.0,
+                keep_slow: 0.7,
+                load: 0.5,
+                ..base.clone()
+            },
+        ]
+    }
+
+    #[test]
+    fn matches_the_reference_rules() {
+        for case in cases() {
+            let (mut changes, mut entered) = (0, 0);
+            for seed in [1, 2, 3, 17] {
+                let (c, e) = compare(&case, seed, 1500);
+                changes += c;
+                entered += e;
+            }
+            assert!(entered > 0, "{}: no vehicles", case.name);
+            if case.max_speed.len() > 1 {
+                assert!(changes > 0, "{}: no lane change exercised", case.name);
+            }
+        }
     }
 }

@@ -16,6 +16,8 @@
 //! window and every key.
 
 pub mod ca;
+#[cfg(test)]
+mod ca_ref;
 pub mod config;
 pub mod ring;
 pub mod stream;
