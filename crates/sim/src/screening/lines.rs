@@ -29,8 +29,10 @@ struct Track {
     y: f64,
     coef: Vec<f64>,
     max: Vec<f64>,
-    /// Per element, each output's largest value over it: `emax[elem * outputs + output]`.
-    emax: Vec<f64>,
+    /// Each output's largest value over runs of `2^level` elements from each element (a
+    /// sparse table): `runs[level][elem * outputs + output]`, level 0 the elements themselves.
+    /// The largest value over any run of elements is then the larger of two entries.
+    runs: Vec<Vec<f64>>,
 }
 
 impl StaticLines {
@@ -129,7 +131,17 @@ impl StaticLines {
             }
         }
         let max = (0..no).map(|k| (0..ne).map(|e| emax[e * no + k]).fold(0.0, f64::max)).collect();
-        self.tracks.push(Track { y, coef, max, emax });
+        let mut runs = vec![emax];
+        let mut len = 1;
+        while 2 * len <= ne {
+            let prev = runs.last().expect("level 0");
+            let next: Vec<f64> = (0..(ne + 1 - 2 * len) * no)
+                .map(|i| prev[i].max(prev[i + len * no]))
+                .collect();
+            runs.push(next);
+            len *= 2;
+        }
+        self.tracks.push(Track { y, coef, max, runs });
         self.tracks.len() - 1
     }
 
@@ -172,9 +184,13 @@ impl StaticLines {
         }
         let (e0, e1) = (self.element(lo), self.element(hi));
         let no = self.outputs;
-        let em = &self.tracks[track].emax;
+        // The run e0 ..= e1 as two overlapping runs of 2^level elements (max is exact, so
+        // the overlap changes nothing).
+        let level = (usize::BITS - 1 - (e1 - e0 + 1).leading_zeros()) as usize;
+        let table = &self.tracks[track].runs[level];
+        let (a, b) = (e0 * no, (e1 + 1 - (1 << level)) * no);
         for &k in outputs {
-            let m = (e0..=e1).map(|e| em[e * no + k]).fold(0.0, f64::max);
+            let m = table[a + k].max(table[b + k]).max(0.0);
             bound[k] += load * m;
         }
     }
