@@ -61,6 +61,23 @@ fn covered(cells: usize, ring: bool, front: usize, len: u32) -> impl Iterator<It
     (0..i64::from(len)).filter_map(move |k| wrap(cells, ring, front as i64 - k))
 }
 
+/// Cells read or written at once as one little-endian word.
+const WORD: usize = 8;
+/// A 1 in every byte of a word.
+const ONES: u64 = 0x0101_0101_0101_0101;
+
+/// The word of cells `i .. i + 8` of an occupancy row (cell `i` its lowest byte).
+#[inline]
+fn word(row: &[u8], i: usize) -> u64 {
+    u64::from_le_bytes(row[i..i + WORD].try_into().expect("eight cells"))
+}
+
+/// The lowest `len` (1 to 8) bytes of a word set.
+#[inline]
+fn low_bytes(len: usize) -> u64 {
+    u64::MAX >> (8 * (WORD - len))
+}
+
 /// The automaton: lanes of `cells` cells, open (vehicles leave past the last cell) or a ring.
 ///
 /// Occupancy is kept per lane as a row of bytes padded with `pad` cells on each side, so that
@@ -212,7 +229,9 @@ impl Automaton {
     /// most `longest` cells past the end, and the gaps look at most a top speed farther.
     fn layout(&mut self) {
         let vmax = self.max_speed.iter().copied().max().unwrap_or(1) as usize;
-        self.pad = self.longest as usize + 2 * vmax + 2;
+        // Eight more cells than the look-ups need: a word of eight cells read or written at any
+        // looked-up cell stays within the row.
+        self.pad = self.longest as usize + 2 * vmax + 2 + WORD;
         self.occupancy = vec![0; self.lanes() * self.stride()];
         for i in 0..self.vehicles.len() {
             let v = &self.vehicles[i];
@@ -258,7 +277,16 @@ impl Automaton {
         } else {
             let (lo, hi) = (rear.max(0), front.min(n - 1));
             if lo <= hi {
-                row[(lo + pad) as usize..=(hi + pad) as usize].fill(value);
+                let (start, len) = ((lo + pad) as usize, (hi - lo + 1) as usize);
+                if len <= WORD {
+                    // A vehicle's few cells in one read-modify-write of a word.
+                    let w = word(row, start);
+                    let mask = low_bytes(len);
+                    let w = if value != 0 { w | (mask & ONES) } else { w & !mask };
+                    row[start..start + WORD].copy_from_slice(&w.to_le_bytes());
+                } else {
+                    row[start..start + len].fill(value);
+                }
             }
         }
     }
@@ -281,16 +309,26 @@ impl Automaton {
     #[inline]
     fn gap_ahead(&self, lane: usize, front: usize, limit: u32) -> u32 {
         let (row, i) = self.row(lane, front as i64 + 1);
-        let ahead = &row[i..i + limit as usize];
-        ahead.iter().position(|&o| o != 0).map_or(limit, |g| g as u32)
+        if limit as usize <= WORD {
+            // Cells are 0 or 1: the first occupied one is the lowest set byte of the word.
+            (word(row, i).trailing_zeros() / 8).min(limit)
+        } else {
+            let ahead = &row[i..i + limit as usize];
+            ahead.iter().position(|&o| o != 0).map_or(limit, |g| g as u32)
+        }
     }
 
     /// Empty cells behind `rear` in `lane`, counting at most `limit`.
     #[inline]
     fn gap_behind(&self, lane: usize, rear: i64, limit: u32) -> u32 {
         let (row, i) = self.row(lane, rear);
-        let behind = &row[i - limit as usize..i];
-        behind.iter().rev().position(|&o| o != 0).map_or(limit, |g| g as u32)
+        if limit as usize <= WORD {
+            // The eight cells just behind: the nearest occupied one is the highest set byte.
+            (word(row, i - WORD).leading_zeros() / 8).min(limit)
+        } else {
+            let behind = &row[i - limit as usize..i];
+            behind.iter().rev().position(|&o| o != 0).map_or(limit, |g| g as u32)
+        }
     }
 
     /// True if cells `rear ..= front` of `lane` are all empty.
@@ -298,7 +336,11 @@ impl Automaton {
     fn span_free(&self, lane: usize, rear: i64, front: usize) -> bool {
         let (row, i) = self.row(lane, rear);
         let len = (front as i64 - rear) as usize + 1;
-        row[i..i + len].iter().all(|&o| o == 0)
+        if len <= WORD {
+            word(row, i) & low_bytes(len) == 0
+        } else {
+            row[i..i + len].iter().all(|&o| o == 0)
+        }
     }
 
     /// Rear cell (may be negative on an open road for a vehicle still entering, or wrap on a
