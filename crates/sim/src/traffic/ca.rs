@@ -265,7 +265,7 @@ impl Automaton {
         let row = &mut self.occupancy[lane * stride..(lane + 1) * stride];
         if self.ring {
             for cell in rear..=front {
-                let mut j = cell.rem_euclid(n);
+                let mut j = wrap(n as usize, true, cell).expect("a ring wraps") as i64;
                 while j - n >= -pad {
                     j -= n;
                 }
