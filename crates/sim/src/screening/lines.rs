@@ -135,9 +135,8 @@ impl StaticLines {
         let mut len = 1;
         while 2 * len <= ne {
             let prev = runs.last().expect("level 0");
-            let next: Vec<f64> = (0..(ne + 1 - 2 * len) * no)
-                .map(|i| prev[i].max(prev[i + len * no]))
-                .collect();
+            let next: Vec<f64> =
+                (0..(ne + 1 - 2 * len) * no).map(|i| prev[i].max(prev[i + len * no])).collect();
             runs.push(next);
             len *= 2;
         }

@@ -652,6 +652,9 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
         // Follow the feed's vehicles in place: both lists by increasing id; vehicles leave
         // from anywhere, enter at the end.
         let vs = feed.vehicles();
+        // The interval [k−2, k−1] in day time (the day starts after the warm-up).
+        let ta = (k as f64 - 2.0 - warm as f64) * dt;
+        on_deck.clear();
         let (mut w, mut r) = (0, 0);
         let n_old = tracked.len();
         for v in vs {
@@ -701,6 +704,14 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
                 tr.t.push((k as f64 - warm as f64) * dt);
                 tr.x.push(x);
             }
+            // On the deck during the interval [k−2, k−1] (four positions known: from the
+            // fourth update on).
+            if tr.known >= 4 && tr.xs[2] > 0.0 && tr.xs[1] - tr.rear < span {
+                on_deck.push(w - 1);
+                if tr.xs[1] <= 0.0 && ta >= 0.0 && ta < opts.day_length {
+                    crossings += 1;
+                }
+            }
         }
         // Those past `w` have left the road; a vehicle of the open event keeps its place in it.
         for o in tracked.drain(w..) {
@@ -712,17 +723,6 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
         }
         if k < 3 {
             continue;
-        }
-        // The interval [k−2, k−1] in day time (the day starts after the warm-up).
-        let ta = (k as f64 - 2.0 - warm as f64) * dt;
-        on_deck.clear();
-        for (i, tr) in tracked.iter().enumerate() {
-            if tr.known >= 4 && tr.xs[2] > 0.0 && tr.xs[1] - tr.rear < span {
-                on_deck.push(i);
-                if tr.xs[1] <= 0.0 && ta >= 0.0 && ta < opts.day_length {
-                    crossings += 1;
-                }
-            }
         }
         if on_deck.is_empty() {
             if let Some(ev) = open.take() {
