@@ -160,7 +160,7 @@ pub struct Peak {
 /// Blocks of a chunk, a span bounded before its blocks (see [`screen_feed`]).
 const BLOCKS_PER_CHUNK: usize = 4;
 
-/// m: how far a chunk's sweeps are widened (far above the interpolation's round-off, far
+/// m: how far a span's sweeps are widened (far above the interpolation's round-off, far
 /// below any element).
 const WIDEN: f64 = 1e-6;
 
@@ -697,7 +697,7 @@ pub fn screen_feed<F: VehicleFeed + ?Sized>(
             if x >= zone.0 && x - tr.rear <= zone.1 {
                 tr.deck_lane.get_or_insert(v.lane);
                 if tr.t.capacity() == 0 {
-                    // Room for a crossing at walking pace: no regrowth on the way.
+                    // Room for the knots of a crossing of the zone: no regrowth on the way.
                     tr.t.reserve(KNOTS);
                     tr.x.reserve(KNOTS);
                 }
