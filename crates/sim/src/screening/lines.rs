@@ -178,7 +178,9 @@ impl StaticLines {
         bound: &mut [f64],
     ) {
         let (lo, hi) = (x0.max(0.0), x1.min(self.span));
-        if lo >= hi || lo.is_nan() || hi.is_nan() {
+        // A wheel standing still (lo = hi) still loads its element: its bound is that
+        // element's, not nothing (a vehicle halted on the deck beside a moving one).
+        if lo > hi || lo.is_nan() || hi.is_nan() {
             return;
         }
         let (e0, e1) = (self.element(lo), self.element(hi));
@@ -256,6 +258,26 @@ fn cubic_max(a0: f64, a1: f64, a2: f64, a3: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_wheel_standing_still_is_bounded_by_its_element() {
+        // Five girders: every output's bound over a zero-length sweep at x must be at least
+        // the line's value at x (it was 0 when the sweep's length was 0).
+        let deck =
+            crate::grillage::GrillageParams { modes: 4, ..Default::default() }.build().unwrap();
+        let mut lines = StaticLines::new(&deck, &[0.25, 0.5]);
+        let t = lines.track(&deck, 1.0);
+        let all: Vec<usize> = (0..lines.outputs()).collect();
+        for x in [0.3, 7.5, 15.0, 22.1, 29.9] {
+            let mut value = vec![0.0; lines.outputs()];
+            lines.add(t, x, 1.0, &mut value);
+            let mut bound = vec![0.0; lines.outputs()];
+            lines.add_bound(t, x, x, 1.0, &all, &mut bound);
+            for k in 0..lines.outputs() {
+                assert!(bound[k] >= value[k] && bound[k] > 0.0, "x {x} output {k}: {bound:?}");
+            }
+        }
+    }
 
     #[test]
     fn cubic_max_finds_the_interior_peak() {
