@@ -88,8 +88,16 @@ pub(crate) fn sigma_hat(y: &[f64], y_max: f64, xi: f64) -> f64 {
     let n = y.len() as f64;
     // h(σ) = (1+ξ)Σ y/(σ+ξy) − n, decreasing in σ on σ > max(0, −ξ y_max).
     let h = |s: f64| (1.0 + xi) * y.iter().map(|&v| v / (s + xi * v)).sum::<f64>() - n;
-    let dh =
-        |s: f64| -(1.0 + xi) * y.iter().map(|&v| v / ((s + xi * v) * (s + xi * v))).sum::<f64>();
+    // h and h' at once, one pass over the data: each sum takes the terms h and h' would.
+    let h_dh = |s: f64| {
+        let (mut a, mut b) = (0.0, 0.0);
+        for &v in y {
+            let d = s + xi * v;
+            a += v / d;
+            b += v / (d * d);
+        }
+        ((1.0 + xi) * a - n, -(1.0 + xi) * b)
+    };
     let lo0 = if xi < 0.0 { -xi * y_max } else { 0.0 };
     let mut lo = lo0;
     let mean = y.iter().sum::<f64>() / n;
@@ -102,13 +110,13 @@ pub(crate) fn sigma_hat(y: &[f64], y_max: f64, xi: f64) -> f64 {
     }
     let mut s = hi;
     for _ in 0..200 {
-        let v = h(s);
+        let (v, dv) = h_dh(s);
         if v > 0.0 {
             lo = s;
         } else {
             hi = s;
         }
-        let step = s - v / dh(s);
+        let step = s - v / dv;
         s = if step > lo && step < hi && step.is_finite() { step } else { 0.5 * (lo + hi) };
         if (hi - lo) <= 1e-15 * hi || v.abs() < 1e-13 * n {
             break;

@@ -690,40 +690,24 @@ impl<'b> CoupledSolver<'b> {
             // Newton form of the cubic in s = 3ξ: a0 + s (a1 + (s − 1)(a2 + (s − 2) a3)).
             c.rec_s.push(3.0 * (c.x[j].clamp(x0, x0 + h) - x0) / h);
         }
-        let mut k0 = 0;
-        while k0 + PROBE_BLOCK <= np {
-            static_block::<PROBE_BLOCK>(
-                &self.c,
-                &self.il,
-                np,
-                k0,
-                &mut self.probe_sta,
-                &mut self.probe_applied,
-            );
-            k0 += PROBE_BLOCK;
-        }
-        while k0 < np {
-            static_block::<1>(
-                &self.c,
-                &self.il,
-                np,
-                k0,
-                &mut self.probe_sta,
-                &mut self.probe_applied,
-            );
-            k0 += 1;
+        for (k0, b) in probe_blocks(np) {
+            let (c, il) = (&self.c, &self.il[..]);
+            let (sta, app) = (&mut self.probe_sta[..], &mut self.probe_applied[..]);
+            match b {
+                8 => static_block::<8>(c, il, np, k0, sta, app),
+                4 => static_block::<4>(c, il, np, k0, sta, app),
+                _ => static_block::<1>(c, il, np, k0, sta, app),
+            }
         }
         if correct && self.stepper.output_coefficients(&mut self.modal_coef) {
             // Mode by mode over every probe at once: independent multiply-adds, where a dot
             // product per probe would be one long chain of dependent additions.
-            let mut k0 = 0;
-            while k0 + PROBE_BLOCK <= np {
-                modal_block::<PROBE_BLOCK>(self, np, k0);
-                k0 += PROBE_BLOCK;
-            }
-            while k0 < np {
-                modal_block::<1>(self, np, k0);
-                k0 += 1;
+            for (k0, b) in probe_blocks(np) {
+                match b {
+                    8 => modal_block::<8>(self, np, k0),
+                    4 => modal_block::<4>(self, np, k0),
+                    _ => modal_block::<1>(self, np, k0),
+                }
             }
         } else {
             for k in 0..np {
@@ -751,8 +735,21 @@ impl<'b> CoupledSolver<'b> {
     }
 }
 
-/// Probes summed together in [`CoupledSolver::record`].
-const PROBE_BLOCK: usize = 8;
+/// The blocks `(first probe, size)` in which [`CoupledSolver::record`] sums `np` probes: of 8
+/// (or 4, or 1 when fewer), the last one ending at `np` and overlapping the one before it
+/// rather than leaving a short scalar tail. An overlapped probe is computed twice by the same
+/// operations, so it is the same number either way.
+fn probe_blocks(np: usize) -> impl Iterator<Item = (usize, usize)> {
+    let b = if np >= 8 {
+        8
+    } else if np >= 4 {
+        4
+    } else {
+        1
+    };
+    let n = np.div_ceil(b);
+    (0..n).map(move |i| ((i * b).min(np - b), b))
+}
 
 /// Probes `k0 .. k0 + B` of the static and applied sums over the step's loads (see
 /// [`CoupledSolver::record`]): `Σ_m w_m g_m` and `Σ_m p_m g_m`, `g_m` load `m`'s influence.
