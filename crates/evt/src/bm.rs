@@ -249,7 +249,7 @@ pub fn gev_gof(
     seed: u64,
 ) -> (GofTest, GofTest, Vec<QqPoint>) {
     let mut s = maxima.to_vec();
-    s.sort_by(f64::total_cmp);
+    s.sort_unstable_by(f64::total_cmp);
     let [m, sg, k] = mle.params();
     let ks_stat = gof::ks_sorted_cdf(&s, &|x| gev::cdf(x, m, sg, k));
     let ad_stat =
@@ -265,7 +265,7 @@ pub fn gev_gof(
                     .map(|_| gev::quantile(rng.random::<f64>().max(f64::MIN_POSITIVE), m, sg, k))
                     .collect();
                 let f = crate::gev_mle::fit_gev_point(&x).ok()?;
-                x.sort_by(f64::total_cmp);
+                x.sort_unstable_by(f64::total_cmp);
                 let ks = gof::ks_sorted_cdf(&x, &|v| gev::cdf(v, f[0], f[1], f[2]));
                 let ad = gof::ad_sorted_cdf(&x, &|v| gev::cdf(v, f[0], f[1], f[2]), &|v| {
                     gev::survival(v, f[0], f[1], f[2])
@@ -532,7 +532,7 @@ pub struct GevUpperBound {
 pub fn bm_upper_bound(mle: &GevMle, draws: &[[f64; 3]]) -> GevUpperBound {
     let mut ends: Vec<f64> =
         draws.iter().map(|d| gev::upper_end(d[0], d[1], d[2]).unwrap_or(f64::INFINITY)).collect();
-    ends.sort_by(f64::total_cmp);
+    ends.sort_unstable_by(f64::total_cmp);
     let p_neg = if draws.is_empty() {
         f64::NAN
     } else {

@@ -40,7 +40,7 @@ pub struct QqPoint {
 /// The KS statistic `D = sup |F_n − F|` of `y` against the GPD(σ, ξ); `y` need not be sorted.
 pub fn ks_statistic(y: &[f64], sigma: f64, xi: f64) -> f64 {
     let mut s: Vec<f64> = y.to_vec();
-    s.sort_by(f64::total_cmp);
+    s.sort_unstable_by(f64::total_cmp);
     ks_sorted(&s, sigma, xi)
 }
 
@@ -62,7 +62,7 @@ pub fn ks_sorted_cdf(s: &[f64], cdf: &dyn Fn(f64) -> f64) -> f64 {
 /// The Anderson–Darling statistic `A² = −n − (1/n) Σ (2i−1)[ln Fᵢ + ln(1 − F_{n+1−i})]`.
 pub fn ad_statistic(y: &[f64], sigma: f64, xi: f64) -> f64 {
     let mut s: Vec<f64> = y.to_vec();
-    s.sort_by(f64::total_cmp);
+    s.sort_unstable_by(f64::total_cmp);
     ad_sorted(&s, sigma, xi)
 }
 
@@ -131,7 +131,7 @@ pub(crate) fn bootstrap_p_values_with(
             let fit = fit_point_from(&sample, (sigma, xi));
             tick();
             let (fs, fx) = fit.ok()?;
-            sample.sort_by(f64::total_cmp);
+            sample.sort_unstable_by(f64::total_cmp);
             // ks = ∞ (the automatic threshold tests AD only): no KS statistic needed.
             let ks_ge = ks.is_finite() && ks_sorted(&sample, fs, fx) >= ks;
             Some((ks_ge, ad_sorted(&sample, fs, fx) >= ad))

@@ -105,14 +105,34 @@ impl Summary {
         let mean = crate::diagnostics::mean(draws);
         let sd = crate::diagnostics::var(draws).sqrt();
         let mut s = draws.to_vec();
-        Summary {
-            mean,
-            sd,
-            q025: quantile_select(&mut s, 0.025),
-            q50: quantile_select(&mut s, 0.5),
-            q975: quantile_select(&mut s, 0.975),
-        }
+        let [q025, q50, q975] = quantiles_select(&mut s, [0.025, 0.5, 0.975]);
+        Summary { mean, sd, q025, q50, q975 }
     }
+}
+
+/// [`quantile_select`] at several increasing `p`, each selection made in the part of `v` the
+/// one before left above its order statistic (the same order statistics, so the same values,
+/// for less work). `v` is reordered; NaN when it is empty.
+pub fn quantiles_select<const K: usize>(v: &mut [f64], ps: [f64; K]) -> [f64; K] {
+    let mut out = [f64::NAN; K];
+    if v.is_empty() {
+        return out;
+    }
+    debug_assert!(ps.windows(2).all(|w| w[0] <= w[1]), "increasing p");
+    // Every element before `start` is at most every element from it on.
+    let mut start = 0;
+    for (o, &p) in out.iter_mut().zip(&ps) {
+        let h = (v.len() - 1) as f64 * p;
+        let i = h.floor() as usize;
+        if i >= start {
+            v[start..].select_nth_unstable_by(i - start, f64::total_cmp);
+            start = i;
+        }
+        let lo = v[i];
+        let hi = v[i + 1..].iter().cloned().min_by(f64::total_cmp).unwrap_or(lo);
+        *o = crate::threshold::type7(lo, hi, h - i as f64);
+    }
+    out
 }
 
 /// The type-7 quantile of unsorted data by selection, O(n) rather than a sort (the summaries run
@@ -467,7 +487,7 @@ pub fn select_threshold(
         return Err(EvtError::invalid(Param::MinExceedances, "must be at least 3"));
     }
     let mut sorted = data.to_vec();
-    sorted.sort_by(f64::total_cmp);
+    sorted.sort_unstable_by(f64::total_cmp);
     let n = data.len();
 
     let (u, rule, auto) = match opts.threshold {
@@ -514,7 +534,7 @@ pub fn select_threshold(
         });
         y = c.maxima.iter().map(|x| x - u).collect();
     }
-    y.sort_by(f64::total_cmp);
+    y.sort_unstable_by(f64::total_cmp);
     if y.len() < opts.min_exceedances {
         return Err(EvtError::TooFewExceedances {
             found: y.len(),
@@ -783,7 +803,7 @@ pub fn pot_upper_bound(d: &PotData, mle: &GpdMle, post: Option<&PotPosterior>) -
     let p_neg = post.posterior.p_xi_negative;
     let mut ends: Vec<f64> =
         post.draws().map(|(s, k)| gpd_upper_bound(u, s, k).unwrap_or(f64::INFINITY)).collect();
-    ends.sort_by(f64::total_cmp);
+    ends.sort_unstable_by(f64::total_cmp);
     let finite_q = |p: f64| Some(quantile_sorted(&ends, p)).filter(|v| v.is_finite());
     UpperBound {
         mle: at_mle,
@@ -887,11 +907,26 @@ mod tests {
     }
 
     #[test]
+    fn nested_selections_equal_sorted_quantiles() {
+        // Ties, repeated indices and the ends: the same values as the sorted type-7 quantiles.
+        for n in [1usize, 2, 7, 1001] {
+            let v: Vec<f64> = (0..n).map(|i| ((i * 7919) % 97) as f64 * 0.37).collect();
+            let mut s = v.clone();
+            s.sort_unstable_by(f64::total_cmp);
+            let ps = [0.0, 0.025, 0.025, 0.5, 0.975, 1.0];
+            let got = quantiles_select(&mut v.clone(), ps);
+            for (g, p) in got.iter().zip(ps) {
+                assert_eq!(g.to_bits(), quantile_sorted(&s, p).to_bits(), "n {n} p {p}");
+            }
+        }
+    }
+
+    #[test]
     fn selection_quantiles_equal_sorted_ones() {
         // The same type-7 definition as `quantile_sorted`, exactly (same two order statistics).
         let v: Vec<f64> = (0..1001).map(|i| ((i * 7919) % 1009) as f64 * 0.37).collect();
         let mut s = v.clone();
-        s.sort_by(f64::total_cmp);
+        s.sort_unstable_by(f64::total_cmp);
         for p in [0.0, 0.025, 0.5, 0.975, 1.0] {
             let mut w = v.clone();
             assert_eq!(quantile_select(&mut w, p), quantile_sorted(&s, p));

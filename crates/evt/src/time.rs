@@ -291,7 +291,7 @@ pub fn coverage(times: &[f64]) -> Result<Coverage, EvtError> {
     }
     let mut steps: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).collect();
     let mut sorted = steps.clone();
-    sorted.sort_by(f64::total_cmp);
+    sorted.sort_unstable_by(f64::total_cmp);
     let med = crate::threshold::quantile_sorted(&sorted, 0.5);
     let mut gaps = Vec::new();
     let mut excess = 0.0;
