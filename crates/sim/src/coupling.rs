@@ -307,7 +307,50 @@ impl<'b> CoupledSolver<'b> {
     }
 
     /// Run one crossing from rest: every recorded instant goes to `recorder`.
+    ///
+    /// On a CPU with AVX2 the time loop runs as code compiled for it (four doubles per vector
+    /// instruction instead of two): the same IEEE operations in the same order, so the same
+    /// numbers bit for bit (tested), in less time.
     pub fn run(
+        &mut self,
+        vehicles: &mut [Box<dyn Vehicle>],
+        road: &dyn Road,
+        recorder: &mut dyn Recorder,
+    ) -> Result<SolverStats, SimError> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::simd::avx2() {
+            // SAFETY: the CPU has AVX2 (checked by `avx2`).
+            return unsafe { self.run_avx2(vehicles, road, recorder) };
+        }
+        self.run_portable(vehicles, road, recorder)
+    }
+
+    /// [`CoupledSolver::run`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(
+        &mut self,
+        vehicles: &mut [Box<dyn Vehicle>],
+        road: &dyn Road,
+        recorder: &mut dyn Recorder,
+    ) -> Result<SolverStats, SimError> {
+        self.run_any(vehicles, road, recorder)
+    }
+
+    /// [`CoupledSolver::run`] for the baseline CPU, whatever this one has (the tests compare
+    /// the two).
+    pub fn run_portable(
+        &mut self,
+        vehicles: &mut [Box<dyn Vehicle>],
+        road: &dyn Road,
+        recorder: &mut dyn Recorder,
+    ) -> Result<SolverStats, SimError> {
+        self.run_any(vehicles, road, recorder)
+    }
+
+    /// The time loop, inlined into each of the two builds above with the methods it calls.
+    #[inline(always)]
+    fn run_any(
         &mut self,
         vehicles: &mut [Box<dyn Vehicle>],
         road: &dyn Road,
@@ -430,6 +473,7 @@ impl<'b> CoupledSolver<'b> {
 
     /// Every vehicle's front position and speed at `t` into `front` and `speed` (those
     /// dropped keep their last values), unless they already hold for `t`.
+    #[inline(always)]
     fn motion(&mut self, vehicles: &[Box<dyn Vehicle>], t: f64) {
         let c = &mut self.c;
         if c.motion_t == t {
@@ -444,6 +488,7 @@ impl<'b> CoupledSolver<'b> {
     }
 
     /// Settle vehicles that enter at `t`, drop those that have left.
+    #[inline(always)]
     fn update_states(
         &mut self,
         vehicles: &mut [Box<dyn Vehicle>],
@@ -475,6 +520,7 @@ impl<'b> CoupledSolver<'b> {
         Ok(())
     }
 
+    #[inline(always)]
     fn settle(
         &mut self,
         i: usize,
@@ -504,6 +550,7 @@ impl<'b> CoupledSolver<'b> {
     }
 
     /// Contact positions, deck flags, shapes and road at `t` for the active vehicles.
+    #[inline(always)]
     fn positions(
         &mut self,
         vehicles: &[Box<dyn Vehicle>],
@@ -541,6 +588,7 @@ impl<'b> CoupledSolver<'b> {
     /// the last committed force, extrapolated linearly from the step before when the contact
     /// was on the deck then too (it saves about one coupling pass per step). Then shifts the
     /// committed forces into `force_last`.
+    #[inline(always)]
     fn gather_loads_forces(&mut self) {
         let c = &mut self.c;
         c.load_idx.clear();
@@ -560,6 +608,7 @@ impl<'b> CoupledSolver<'b> {
     }
 
     /// One time step to `t`; returns the number of coupling passes.
+    #[inline(always)]
     fn step(
         &mut self,
         vehicles: &mut [Box<dyn Vehicle>],
@@ -664,6 +713,7 @@ impl<'b> CoupledSolver<'b> {
         Err(SimError::NotConverged { t, iterations: self.opts.max_iterations })
     }
 
+    #[inline(always)]
     fn record(&mut self, recorder: &mut dyn Recorder, t: f64) {
         let correct = self.stepper.needs_static_correction();
         let np = self.probes.len();
@@ -816,6 +866,7 @@ fn modal_block<const B: usize>(sv: &mut CoupledSolver<'_>, np: usize, k0: usize)
 /// forward-difference form. The interpolation weights are cubics in ξ (Hermite bending, linear
 /// twist), so the cubic reproduces the direct evaluation to round-off anywhere in the element.
 #[allow(clippy::too_many_arguments)]
+#[inline(always)]
 fn fill_influence(
     deck: &dyn Deck,
     il: &[f64],
@@ -858,6 +909,7 @@ fn fill_influence(
 /// Road elevation, slope and lateral position `y` of contact `j` at `x`, with the lateral state
 /// `lat` of its vehicle: on its lane's track, or blended between two lanes' tracks during a
 /// lane change.
+#[inline(always)]
 fn contact_road(
     c: &Contacts,
     j: usize,

@@ -272,6 +272,7 @@ impl<'b> BridgeStepper<'b> {
     /// when the contact enters another element: `O(modes)` per contact and step instead of
     /// `O(modes × DOFs of the point)`. A contact that moves across the deck within an element
     /// (a lane change) is evaluated directly, not refitted every step.
+    #[inline(always)]
     pub fn begin_step_tracked(&mut self, points: &[TrackedPoint]) {
         self.history();
         let bridge = self.bridge;
@@ -290,6 +291,7 @@ impl<'b> BridgeStepper<'b> {
     }
 
     /// The committed state's share of the step's right-hand side.
+    #[inline(always)]
     fn history(&mut self) {
         let rule = Newmark::new(self.dt);
         match &mut self.kind {
@@ -313,6 +315,7 @@ impl<'b> BridgeStepper<'b> {
 
     /// Trial end-of-step state under the contact forces `forces[k]` (N, down) at the step's
     /// contact points.
+    #[inline(always)]
     pub fn trial(&mut self, forces: &[f64]) {
         let rule = Newmark::new(self.dt);
         match &mut self.kind {
@@ -344,7 +347,7 @@ impl<'b> BridgeStepper<'b> {
     }
 
     /// Deck deflection, its rate and slope under the step's contact `k`, in the last trial.
-    #[inline]
+    #[inline(always)]
     pub fn trial_point(&self, k: usize) -> DeckPoint {
         let rule = Newmark::new(self.dt);
         match &self.kind {
@@ -377,6 +380,7 @@ impl<'b> BridgeStepper<'b> {
     }
 
     /// Accept the last trial as the new state.
+    #[inline(always)]
     pub fn commit(&mut self) {
         let dt = self.dt;
         let rule = Newmark::new(dt);
@@ -444,6 +448,7 @@ impl<'b> BridgeStepper<'b> {
     /// The mode-acceleration coefficients `q_i − f_i/ω_i²` of the committed state into `out`
     /// (one per kept mode), so that many probes are read as one product with their modal rows
     /// ([`PreparedProbe::modal_row`]); `false` (and `out` untouched) on the full system.
+    #[inline(always)]
     pub fn output_coefficients(&self, out: &mut [f64]) -> bool {
         match &self.kind {
             Kind::Full(_) => false,
@@ -549,6 +554,7 @@ fn project(s: &mut Modal, shapes: impl Iterator<Item = ShapeEval>, forces: &[f64
 
 impl Modal {
     /// Zeroed mode values and slopes for `n` contacts (the step's mode values are sums).
+    #[inline(always)]
     fn start_contacts(&mut self, n: usize) {
         let nm = self.n_modes;
         self.n_c = n;
@@ -568,6 +574,7 @@ impl Modal {
     }
 
     /// Mode values and slopes of contact `c` from its interpolation.
+    #[inline(always)]
     fn contact_direct(&mut self, c: usize, sh: &ShapeEval) {
         let nm = self.n_modes;
         let pc = &mut self.phi_c[c * nm..(c + 1) * nm];
@@ -587,6 +594,7 @@ impl Modal {
 
     /// Mode values and slopes of contact `c` at the tracked point `p`, from the slot's cubic
     /// (refitted when the point has entered another element).
+    #[inline(always)]
     fn contact_tracked(&mut self, deck: &dyn Deck, c: usize, p: &TrackedPoint) {
         let (e, x0, h) = deck.element_at(p.x);
         let slot = p.slot;
@@ -616,6 +624,7 @@ impl Modal {
 
     /// The cubics of `slot` over element `e` (start `x0`, length `h`, m) at `y` (m): the mode
     /// values at ξ = 0, ⅓, ⅔, 1 in Newton's forward-difference form.
+    #[inline(always)]
     fn fit_cubic(&mut self, deck: &dyn Deck, slot: usize, e: usize, x0: f64, h: f64, y: f64) {
         debug_assert!(h > 0.0);
         let nm = self.n_modes;

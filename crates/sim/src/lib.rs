@@ -61,6 +61,7 @@ pub mod vehicle;
 
 // Random traffic.
 pub mod screening;
+mod simd;
 pub mod traffic;
 
 pub use bridge::{Bridge, BridgeConfig};

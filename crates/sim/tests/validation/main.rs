@@ -7,6 +7,7 @@ mod grillage;
 mod grillage_roll;
 mod roughness;
 mod screening;
+mod simd;
 mod traffic;
 mod vehicles;
 mod wim;
