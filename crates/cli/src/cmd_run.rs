@@ -249,6 +249,20 @@ fn finish(
     Ok(())
 }
 
+/// A rendered report into `out`: the figures' data CSVs under [`FIGURE_DIR`], `report.html`
+/// and `report.md` (the windows and the screened study alike).
+pub fn write_report(out: &Path, report: &daf_report::Rendered) -> Result<()> {
+    let figures = out.join(FIGURE_DIR);
+    std::fs::create_dir_all(&figures)
+        .with_context(|| format!("cannot create {}", figures.display()))?;
+    for f in &report.figures {
+        write_atomic(&figures.join(&f.name), f.csv.as_bytes())?;
+    }
+    write_atomic(&out.join("report.html"), report.html.as_bytes())?;
+    write_atomic(&out.join("report.md"), report.markdown.as_bytes())?;
+    Ok(())
+}
+
 /// SHA-256 (hex) of this executable: the build identity recorded in a manifest, so that
 /// `daf merge` can refuse shards written by different builds of one version. Empty when the
 /// executable cannot be read.
@@ -355,14 +369,7 @@ pub fn fit_and_report(
         frequencies_hz: &ctx.frequencies(),
         paper_case: ctx.scenario.is_paper_case(),
     });
-    let figures = out.join(FIGURE_DIR);
-    std::fs::create_dir_all(&figures)
-        .with_context(|| format!("cannot create {}", figures.display()))?;
-    for f in &report.figures {
-        write_atomic(&figures.join(&f.name), f.csv.as_bytes())?;
-    }
-    write_atomic(&out.join("report.html"), report.html.as_bytes())?;
-    write_atomic(&out.join("report.md"), report.markdown.as_bytes())?;
+    write_report(out, &report)?;
     manifest.timings.report_s = analysis.examples_s + t.elapsed().as_secs_f64();
     manifest.fitted = true;
     Ok(())

@@ -139,14 +139,7 @@ pub fn fit_and_report(
         events: days.counts.events,
         reruns: days.counts.reruns,
     });
-    let figures = out.join(crate::cmd_run::FIGURE_DIR);
-    std::fs::create_dir_all(&figures)
-        .with_context(|| format!("cannot create {}", figures.display()))?;
-    for f in &report.figures {
-        write_atomic(&figures.join(&f.name), f.csv.as_bytes())?;
-    }
-    write_atomic(&out.join("report.html"), report.html.as_bytes())?;
-    write_atomic(&out.join("report.md"), report.markdown.as_bytes())?;
+    crate::cmd_run::write_report(out, &report)?;
     manifest.timings.report_s = t.elapsed().as_secs_f64();
     manifest.fitted = true;
     Ok(())

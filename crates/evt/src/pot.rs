@@ -138,14 +138,7 @@ pub fn quantiles_select<const K: usize>(v: &mut [f64], ps: [f64; K]) -> [f64; K]
 /// The type-7 quantile of unsorted data by selection, O(n) rather than a sort (the summaries run
 /// over every kept draw, ten times per fit). `v` is reordered; NaN when it is empty.
 pub fn quantile_select(v: &mut [f64], p: f64) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    let h = (v.len() - 1) as f64 * p;
-    let i = h.floor() as usize;
-    let (_, &mut lo, rest) = v.select_nth_unstable_by(i, f64::total_cmp);
-    let hi = rest.iter().cloned().min_by(f64::total_cmp).unwrap_or(lo);
-    crate::threshold::type7(lo, hi, h - i as f64)
+    quantiles_select(v, [p])[0]
 }
 
 /// The posterior of `(σ, ξ)` with its diagnostics.
